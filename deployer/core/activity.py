@@ -6,9 +6,16 @@
   once when started, so a component that re-triggers itself from ``update_hook`` gets going.
 * :class:`~deployer.core.periodic.PeriodicActivity` (own module) steps at a fixed rate.
 
-Wake-ups use a C ``SimpleQueue`` and a pending flag that is cleared *before* the step, so a trigger
-that races with a step either finds the flag set (and the step about to run sees its work) or
-queues a new wake-up: none is lost, and the engine's lock is never needed to signal.
+Starting an activity initializes its engine (the tasks' start or activate hooks run, in the caller's
+thread, before the first step); stopping it waits for a step in progress to end and then finalizes
+the engine (every ``stop_hook``) in the caller's thread, as in RTT 1.6.  An activity may stop itself
+from its own thread (a component calling ``stop()`` in ``update_hook``, or the engine handling a
+FatalError): the engine is then finalized right there and the thread ends after the step.
+
+Wake-ups use a C ``SimpleQueue`` (the cheapest cross-thread hand-off measured here) and a pending
+flag that is cleared *before* the step, so a trigger that races with a step either finds the flag
+set (and the step about to run sees its work) or queues a new wake-up: none is lost, and the
+engine's lock is never needed to signal.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ if TYPE_CHECKING:
     from deployer.core.engine import ExecutionEngine
 
 _log = get_logger("Activity")
+_get_ident = threading.get_ident
 
 
 class Activity:
@@ -48,6 +56,9 @@ class Activity:
         self.name = name
         self.engine: ExecutionEngine | None = None
         self._running = False
+        # Held through start() and stop() (including the engine's hooks).  Re-entrant so that a
+        # start_hook may stop its own component; taken without waiting from the activity's thread.
+        self._lifecycle = threading.RLock()
         if engine is not None:
             self.run(engine)
 
@@ -69,24 +80,38 @@ class Activity:
         return True
 
     def start(self) -> bool:
-        if self._running or self.engine is None:
-            return False
-        self._running = True
-        self.engine.on_start()
-        if not self._start_impl():
-            self._running = False
-            self.engine.on_stop()
-            return False
-        return True
+        """Initialize the engine (start hooks) and begin stepping it; False if anything refused."""
+        with self._lifecycle:
+            engine = self.engine
+            if self._running or engine is None or not self._can_start():
+                return False
+            self._before_start()
+            self._running = True
+            if not engine.initialize():
+                self._running = False
+                return False
+            if not self._start_impl():
+                self._running = False
+                engine.finalize()
+                return False
+            return True
 
     def stop(self) -> bool:
-        if not self._running:
+        """Stop stepping (waiting for a step in progress) and finalize the engine (stop hooks)."""
+        lock = self._lifecycle
+        # From our own thread never wait: whoever holds the lock may be waiting for this step.
+        if not lock.acquire(blocking=not self.is_in_thread()):
             return False
-        self._running = False
-        self._stop_impl()
-        if self.engine is not None:
-            self.engine.on_stop()
-        return True
+        try:
+            if not self._running:
+                return False
+            self._running = False
+            self._stop_impl()
+            if self.engine is not None:
+                self.engine.finalize()
+            return True
+        finally:
+            lock.release()
 
     def is_running(self) -> bool:
         return self._running
@@ -117,7 +142,17 @@ class Activity:
         kind = type(self).__name__
         return f"{kind}(period={self.period:g}s, priority={self.priority})"
 
+    def _label(self) -> str:
+        owner = self.engine.owner if self.engine is not None else None
+        return self.name or (owner.name if owner is not None else type(self).__name__)
+
     # -- subclass hooks --------------------------------------------------------------
+    def _can_start(self) -> bool:
+        return True
+
+    def _before_start(self) -> None:
+        """Reset per-run state before the engine's hooks run (they may already trigger us)."""
+
     def _start_impl(self) -> bool:
         return True
 
@@ -128,7 +163,8 @@ class Activity:
 class SlaveActivity(Activity):
     """Steps only when told to: by a master component's ``update_hook`` or by a test.
 
-    With a master, ``trigger()`` is forwarded to the master and periodicity is the master's.
+    With a master, ``trigger()`` is forwarded to the master, periodicity is the master's, and (as in
+    1.6) the slave can only start while the master's activity runs.
     """
 
     def __init__(
@@ -139,6 +175,8 @@ class SlaveActivity(Activity):
         period: float = 0.0,
     ) -> None:
         self.master = master
+        self._exec_thread: int | None = None
+        self._exec_lock = threading.Lock()  # one step at a time; stop() waits for a step in progress
         super().__init__(0, period, engine)
 
     def is_periodic(self) -> bool:
@@ -153,14 +191,39 @@ class SlaveActivity(Activity):
         return self.master.trigger() if self.master is not None else False
 
     def execute(self) -> bool:
-        """Run one engine step now, in the caller's thread; False when not started."""
-        if not self._running or self.engine is None:
+        """Run one engine step now, in the caller's thread; False when not started (or re-entered)."""
+        engine = self.engine
+        if not self._running or engine is None:
             return False
-        self.engine.step()
+        lock = self._exec_lock
+        if not lock.acquire(False):
+            return False
+        self._exec_thread = _get_ident()
+        try:
+            if self._running:
+                engine.step()
+        finally:
+            self._exec_thread = None
+            lock.release()
         return True
 
     def is_in_thread(self) -> bool:
-        return self._running
+        if self._exec_thread == _get_ident():
+            return True
+        return self.master is not None and self.master.is_in_thread()
+
+    def _stop_impl(self) -> None:
+        if self._exec_thread != _get_ident():
+            with self._exec_lock:  # a step running in another thread ends first
+                pass
+
+    def _can_start(self) -> bool:
+        if self.master is not None and not self.master.is_active():
+            _log.error(
+                "%s can not start: its master activity is not running; start the master first", self._label()
+            )
+            return False
+        return True
 
 
 class NonPeriodicActivity(Activity):
@@ -178,6 +241,7 @@ class NonPeriodicActivity(Activity):
         self._wakeups: queue.SimpleQueue[bool] = queue.SimpleQueue()
         self._pending = False
         self._thread: threading.Thread | None = None
+        self.steps = 0
         super().__init__(priority, 0.0, engine, scheduler=scheduler, cpu_affinity=cpu_affinity, name=name)
 
     def trigger(self) -> bool:
@@ -189,13 +253,21 @@ class NonPeriodicActivity(Activity):
         return True
 
     def is_in_thread(self) -> bool:
-        return self._thread is not None and threading.current_thread() is self._thread
+        thread = self._thread
+        return thread is not None and thread is threading.current_thread()
+
+    def _before_start(self) -> None:
+        old = self._thread
+        if old is not None and old.is_alive() and old is not threading.current_thread():
+            old.join()  # it stopped itself and is finishing its last step
+        # A fresh queue per run: a thread of a previous run can never take this run's wake-ups.
+        self._wakeups = queue.SimpleQueue()
+        self._pending = False
+        self.steps = 0
 
     def _start_impl(self) -> bool:
-        owner = self.engine.owner if self.engine is not None else None
-        label = self.name or (f"{owner.name}-np" if owner is not None else "nonperiodic")
-        self._pending = False
-        self._thread = threading.Thread(target=self._loop, name=label, daemon=True)
+        wakeups = self._wakeups
+        self._thread = threading.Thread(target=self._loop, args=(wakeups,), name=self._label(), daemon=True)
         self._thread.start()
         self.trigger()
         return True
@@ -205,22 +277,18 @@ class NonPeriodicActivity(Activity):
         thread = self._thread
         if thread is not None and thread is not threading.current_thread():
             thread.join()
-        self._thread = None
 
-    def _loop(self) -> None:
-        apply_thread_settings(self.thread_settings, self.name or "nonperiodic")
+    def _loop(self, wakeups: queue.SimpleQueue[bool]) -> None:
+        apply_thread_settings(self.thread_settings, self._label())
         engine = self.engine
-        wakeups = self._wakeups
         while True:
             go = wakeups.get()
-            if not go or not self._running:
-                break
+            if not go or not self._running or wakeups is not self._wakeups:
+                return
             self._pending = False
+            self.steps += 1
             if engine is not None:
-                engine.step()
-        # drain stale wake-ups so a restart begins clean
-        while True:
-            try:
-                wakeups.get_nowait()
-            except queue.Empty:
-                break
+                try:
+                    engine.step()
+                except Exception:  # hooks and processors are guarded; this is a last resort
+                    _log.exception("%s: unexpected error in a step; the activity goes on", self._label())

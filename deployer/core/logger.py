@@ -13,12 +13,15 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 import sys
 import time
+from collections.abc import Mapping
 from enum import IntEnum
 from typing import TextIO
 
 ROOT = "rtt"
+_INTEGER = re.compile(r"[+-]?[0-9]+")
 #: Log time stamps count from process start (well, from the first import), as Orocos' do.
 _START_WALL = time.time()
 
@@ -52,15 +55,18 @@ REALTIME = STDLIB_LEVEL[LogLevel.RealTime]
 logging.addLevelName(FATAL, "Fatal")
 logging.addLevelName(REALTIME, "RealTime")
 
-_DISPLAY = {
-    FATAL: "Fatal",
-    logging.CRITICAL: "Critical",
-    logging.ERROR: "ERROR",
-    logging.WARNING: "Warning",
-    logging.INFO: "Info",
-    logging.DEBUG: "Debug",
-    REALTIME: "RealTime",
+#: The level column exactly as RTT 1.6's Logger prints it (always ten characters).
+PREFIX: dict[LogLevel, str] = {
+    LogLevel.Never: "[ Never  ]",
+    LogLevel.Fatal: "[ FATAL  ]",
+    LogLevel.Critical: "[CRITICAL]",
+    LogLevel.Error: "[ ERROR  ]",
+    LogLevel.Warning: "[ Warning]",
+    LogLevel.Info: "[ Info   ]",
+    LogLevel.Debug: "[ Debug  ]",
+    LogLevel.RealTime: "[RealTime]",
 }
+
 
 def orocos_level_of(stdlib_level: int) -> LogLevel:
     """The Orocos level a stdlib level falls in (for journald priorities and the console)."""
@@ -72,19 +78,20 @@ def orocos_level_of(stdlib_level: int) -> LogLevel:
 
 def parse_level(text: str | int) -> LogLevel:
     """Accept a number 0-7 or a name (case-insensitive); raise ValueError naming what is valid."""
+    names = ", ".join(f"{int(level)} {level.name}" for level in LogLevel)
+    if isinstance(text, bool) or not isinstance(text, (int, str)):
+        raise ValueError(f"did not understand log level {text!r}: expected a number or a name ({names})")
     if isinstance(text, int):
-        return LogLevel(text)
+        if 0 <= text <= 7:
+            return LogLevel(text)
+        raise ValueError(f"log level {text} is out of range: expected 0 (Never) to 7 (RealTime)")
     word = text.strip()
-    if word.lstrip("-").isdigit():
-        number = int(word)
-        if 0 <= number <= 7:
-            return LogLevel(number)
-        raise ValueError(f"log level {number} is out of range: expected 0 (Never) to 7 (RealTime)")
+    if _INTEGER.fullmatch(word):
+        return parse_level(int(word))
     for level in LogLevel:
         if level.name.lower() == word.lower():
             return level
-    names = ", ".join(level.name for level in LogLevel)
-    raise ValueError(f"did not understand log level {text!r}: expected 0-7 or one of {names}")
+    raise ValueError(f"did not understand log level {text!r}: expected a number or a name ({names})")
 
 
 class OrocosFormatter(logging.Formatter):
@@ -92,8 +99,8 @@ class OrocosFormatter(logging.Formatter):
 
     def format(self, record: logging.LogRecord) -> str:
         origin = record.name[len(ROOT) + 1 :] if record.name.startswith(ROOT + ".") else record.name
-        level = _DISPLAY.get(record.levelno, record.levelname)
-        line = f"{record.created - _START_WALL:.3f} [ {level:<7}][{origin}] {record.getMessage()}"
+        prefix = PREFIX[orocos_level_of(record.levelno)]
+        line = f"{record.created - _START_WALL:.3f} {prefix}[{origin}] {record.getMessage()}"
         if record.exc_info:
             line += "\n" + self.formatException(record.exc_info)
         if record.stack_info:
@@ -109,8 +116,13 @@ def get_logger(origin: str) -> logging.Logger:
 _installed: list[logging.Handler] = []
 
 
-def console_level_from_env(environ: dict[str, str] | None = None) -> tuple[LogLevel | None, str | None]:
-    """Read ORO_LOGLEVEL: (level or None when logging is off, a problem message or None)."""
+def console_level_from_env(environ: Mapping[str, str] | None = None) -> tuple[LogLevel | None, str | None]:
+    """Read ORO_LOGLEVEL: (level, or None when logging is off; a problem to log as an error, or None).
+
+    As in RTT 1.6: unset means 4 (Warning); a negative number switches logging off; a value that is
+    not an integer is reported and the default is used.  Unlike 1.6 (which maps 7 to Debug), 7 means
+    RealTime, and numbers above 7 are reported and clamped.
+    """
     env = os.environ if environ is None else environ
     raw = env.get("ORO_LOGLEVEL")
     if raw is None or raw.strip() == "":
@@ -119,12 +131,13 @@ def console_level_from_env(environ: dict[str, str] | None = None) -> tuple[LogLe
         number = int(raw.strip())
     except ValueError:
         return LogLevel.Warning, (
-            f"ORO_LOGLEVEL={raw!r} is not a number: expected 0 (Never) to 7 (RealTime); using 4 (Warning)"
+            f"ORO_LOGLEVEL={raw!r} is not an integer: expected 0 (Never) to 7 (RealTime), or negative to "
+            "switch logging off; using 4 (Warning)"
         )
     if number < 0:
         return None, None
     if number > 7:
-        return LogLevel.RealTime, f"ORO_LOGLEVEL={number} is above 7 (RealTime); using 7"
+        return LogLevel.RealTime, f"ORO_LOGLEVEL={number} is above 7 (RealTime); using 7 (RealTime)"
     return LogLevel(number), None
 
 
@@ -135,7 +148,7 @@ def setup_logging(
     console: bool = True,
     stream: TextIO | None = None,
     file_logging: bool = True,
-    environ: dict[str, str] | None = None,
+    environ: Mapping[str, str] | None = None,
     console_handler: logging.Handler | None = None,
 ) -> logging.Logger:
     """Install the console and file handlers on the ``rtt`` logger (idempotent).
@@ -173,7 +186,7 @@ def setup_logging(
     root.setLevel(lowest)
     log = get_logger("Logger")
     if problem:
-        log.warning(problem)
+        log.error(problem)
     return root
 
 

@@ -60,6 +60,12 @@ def cpus_of_mask(mask: int) -> set[int]:
     return {cpu for cpu in range(count) if mask >> cpu & 1}
 
 
+def reset_refusal_warnings() -> None:
+    """Forget which refusals were reported (tests; a deployer reloading its configuration)."""
+    with _warn_lock:
+        _warned.clear()
+
+
 def _warn_once(key: str, message: str) -> None:
     with _warn_lock:
         if key in _warned:

@@ -42,17 +42,19 @@ _S = TaskState
 RUNNING_STATES = frozenset({_S.Running, _S.RunTimeWarning, _S.RunTimeError})
 ACTIVE_STATES = frozenset({_S.Active}) | RUNNING_STATES
 
-#: Lifecycle call -> states it is allowed from (RTT 1.6 TaskCore semantics).  Besides the state,
-#: ``activate`` and ``start`` also need an activity; that check is made by the TaskCore.
+#: Lifecycle call -> states of the *calling* task it is allowed from (RTT 1.6 TaskCore semantics).
+#: Besides the state: ``activate`` and ``start`` need an activity, ``activate`` a stopped engine, and
+#: ``stop`` a running one; tasks sharing an engine share its lifecycle (see ``task_core``).
 ALLOWED_FROM: dict[str, frozenset[TaskState]] = {
     # configure is allowed while "state <= Stopped"; that includes FatalError in 1.6.
     "configure": frozenset({_S.Init, _S.PreOperational, _S.FatalError, _S.Stopped}),
     "cleanup": frozenset({_S.Stopped}),
     "activate": frozenset({_S.Stopped}),
     "start": frozenset({_S.Stopped, _S.Active}),
-    "stop": ACTIVE_STATES,
+    # 1.6 stops whenever the activity runs: that includes a FatalError not yet handled by the engine.
+    "stop": ACTIVE_STATES | {_S.FatalError},
     "reset_error": frozenset({_S.FatalError}),
-    # the protected run-time transitions
+    # the protected run-time transitions; warning/error count every call made from these states
     "warning": RUNNING_STATES,
     "error": RUNNING_STATES,
     "recovered": frozenset({_S.RunTimeWarning, _S.RunTimeError}),

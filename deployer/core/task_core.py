@@ -2,33 +2,45 @@
 
 Lifecycle calls return True or False and never raise for a refused transition: a supervisor or a
 script asks, and reads the answer.  Which call is allowed from which state is the table in
-:mod:`deployer.core.states`.
+:mod:`deployer.core.states`; the engine (:mod:`deployer.core.engine`) runs the hooks.  As in 1.6:
 
-Hooks that raise (an extension over RTT 1.6, which had no try/catch around hooks):
+* ``activate()`` (Stopped, an activity attached, the engine stopped) runs ``activate_hook`` and
+  starts the activity in Active mode: commands and events are processed, ``update_hook`` is not.
+* ``start()`` from Stopped starts the activity; from Active it only runs ``start_hook``.
+* ``stop()`` from Active, Running, RunTimeWarning/RunTimeError, or a FatalError the engine has not
+  handled yet, stops the activity; ``stop_hook`` runs (from Active too) and the task is Stopped.
+* ``warning()``/``error()`` count every call made in a running state (the 1.6 code does
+  ``++count`` on each call, although its header says "entered").  ``cleanup()`` resets the counts.
+* ``fatal()`` works from any state; if the task takes part in a run, the engine stops the activity
+  at its next step and ``stop_hook`` runs; the state stays FatalError until ``reset_error()``
+  (``reset_hook`` True -> Stopped, False -> PreOperational) or ``configure()``.
+* Tasks sharing one engine (children) share its lifecycle: start/activate/stop act on all of them.
+
+Hooks that raise (an extension over RTT 1.6, whose thread died with the exception):
 
 * ``configure_hook``, ``activate_hook``, ``start_hook``: logged with the traceback and treated as
   returning False (configure drops to PreOperational, start/activate stay where they were).
 * ``update_hook``, ``error_hook``, ``stop_hook``, ``cleanup_hook``: logged, and the component enters
   FatalError, because its state can no longer be trusted.  From FatalError, ``reset_error()`` runs
-  ``reset_hook`` and, as in 1.6, leads to Stopped (True) or PreOperational (False).
+  ``reset_hook`` and, as in 1.6, leads to Stopped (True) or PreOperational (False).  ``stop()``
+  returns False when the caller's ``stop_hook`` raised.
 * ``reset_hook``: logged; the component stays in FatalError and ``reset_error()`` returns False.
 
 State changes are announced to listeners ``(task, old, new)`` in the thread that made them (the
 engine thread for run-time transitions), so a supervisor reacts without polling.  A listener must
 be quick and must not call lifecycle methods of the same task; it should hand work to its own
-thread.
+thread.  A listener that raises is logged and otherwise ignored.
 """
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from deployer.core.activity import Activity
 from deployer.core.engine import ExecutionEngine
 from deployer.core.logger import get_logger
-from deployer.core.states import ACTIVE_STATES, ALLOWED_FROM, RUNNING_STATES, TaskState
+from deployer.core.states import ALLOWED_FROM, RUNNING_STATES, TaskState
 
 StateListener = Callable[["TaskCore", TaskState, TaskState], None]
 
@@ -64,8 +76,8 @@ LIFECYCLE_OPERATIONS: tuple[LifecycleOperation, ...] = (
     LifecycleOperation("inFatalError", "in_fatal_error", "Is this component in FatalError?"),
     LifecycleOperation("inRunTimeWarning", "in_run_time_warning", "Is this component in RunTimeWarning?"),
     LifecycleOperation("inRunTimeError", "in_run_time_error", "Is this component in RunTimeError?"),
-    LifecycleOperation("getWarningCount", "get_warning_count", "Times RunTimeWarning was entered."),
-    LifecycleOperation("getErrorCount", "get_error_count", "Times RunTimeError was entered."),
+    LifecycleOperation("getWarningCount", "get_warning_count", "warning() calls since the last cleanup()."),
+    LifecycleOperation("getErrorCount", "get_error_count", "error() calls since the last cleanup()."),
     LifecycleOperation("getPeriod", "get_period", "Period in seconds: 0 non-periodic, -1 no activity."),
     LifecycleOperation("getState", "get_state_name", "The name of the current state."),
 )
@@ -83,9 +95,7 @@ class TaskCore:
         engine: ExecutionEngine | None = None,
     ) -> None:
         if initial_state not in (_S.Stopped, _S.PreOperational):
-            raise ValueError(
-                f"a component starts in Stopped or PreOperational, not {initial_state.name}"
-            )
+            raise ValueError(f"a component starts in Stopped or PreOperational, not {initial_state.name}")
         self.name = name
         self.log = get_logger(name)
         self._state = _S.Init
@@ -93,13 +103,15 @@ class TaskCore:
         self._warnings = 0
         self._errors = 0
         self._listeners: tuple[StateListener, ...] = ()
-        self._lock = threading.RLock()
-        self._stop_hook_owed = False
+        #: True from a successful start/activate until the engine finalizes: stop_hook is owed.
+        self._in_run = False
+        self._stop_failed = False
         if engine is None:
             self._engine = ExecutionEngine(self)
         else:
             self._engine = engine
             engine.add_task(self)
+        self._lock = self._engine.lifecycle_lock
         self._state = initial_state
 
     # -- engine and activity ------------------------------------------------------------
@@ -122,9 +134,6 @@ class TaskCore:
         if activity is not None:
             return activity.run(self._engine)
         return True
-
-    def _is_owner(self) -> bool:
-        return self._engine.owner is self
 
     # -- listeners ------------------------------------------------------------------------
     def add_state_listener(self, listener: StateListener) -> None:
@@ -221,23 +230,29 @@ class TaskCore:
             self.update_hook()
         except Exception:
             self.log.exception("%s.update_hook() raised; entering FatalError", self.name)
-            self.fatal()
+            self._set_state(_S.FatalError)
 
     def _run_error_hook(self) -> None:
         try:
             self.error_hook()
         except Exception:
             self.log.exception("%s.error_hook() raised; entering FatalError", self.name)
-            self.fatal()
+            self._set_state(_S.FatalError)
 
-    def _run_stop_hook(self) -> bool:
+    def _finalize(self) -> None:
+        """The engine no longer steps this task: stop_hook, then Stopped unless in FatalError."""
+        if not self._in_run:
+            return
+        self._in_run = False
         try:
             self.stop_hook()
-            return True
         except Exception:
             self.log.exception("%s.stop_hook() raised; entering FatalError", self.name)
+            self._stop_failed = True
             self._set_state(_S.FatalError)
-            return False
+            return
+        if self._state is not _S.FatalError:
+            self._set_state(_S.Stopped)
 
     # -- transitions ------------------------------------------------------------------------
     def _acquire(self) -> bool:
@@ -247,9 +262,14 @@ class TaskCore:
         self._lock.acquire()
         return True
 
-    def _refuse(self, call: str) -> bool:
-        self.log.debug("%s() refused in state %s", call, self._state.name)
+    def _refuse(self, call: str, why: str = "") -> bool:
+        self.log.debug("%s() refused in state %s%s", call, self._state.name, f": {why}" if why else "")
         return False
+
+    def _settle_fatal(self) -> None:
+        """A FatalError the engine has not handled yet (the activity still runs): handle it now."""
+        if self._in_run and self._engine.is_running():
+            self._engine.stop()
 
     def configure(self) -> bool:
         if not self._acquire():
@@ -257,6 +277,8 @@ class TaskCore:
         try:
             if self._state not in ALLOWED_FROM["configure"]:
                 return self._refuse("configure")
+            if self._state is _S.FatalError:
+                self._settle_fatal()
             ok = self._call_bool_hook(self.configure_hook, "configure_hook")
             self._set_state(_S.Stopped if ok else _S.PreOperational)
             return ok
@@ -283,81 +305,50 @@ class TaskCore:
             self._lock.release()
 
     def activate(self) -> bool:
+        """Stopped -> Active: processors run, update_hook does not (every task of the engine)."""
         if not self._acquire():
             return False
         try:
-            act = self._engine.activity
-            if self._state not in ALLOWED_FROM["activate"] or act is None:
+            if self._state not in ALLOWED_FROM["activate"]:
                 return self._refuse("activate")
-            if not self._call_bool_hook(self.activate_hook, "activate_hook"):
+            if self._engine.activity is None:
+                self.log.error("%s can not activate: it has no activity; attach one first", self.name)
                 return False
-            self._set_state(_S.Active)
-            if not act.is_running() and not act.start():
-                self._set_state(_S.Stopped)
-                return False
-            return True
+            if self._engine.is_running():
+                return self._refuse("activate", "its engine already runs")
+            return self._engine.activate()
         finally:
             self._lock.release()
 
     def start(self) -> bool:
+        """Stopped/Active -> Running: start_hook of every task of the engine, owner first."""
         if not self._acquire():
             return False
         try:
-            act = self._engine.activity
             if self._state not in ALLOWED_FROM["start"]:
                 return self._refuse("start")
-            if act is None:
+            if self._engine.activity is None:
                 self.log.error("%s can not start: it has no activity; attach one first", self.name)
                 return False
-            started: list[TaskCore] = []
-            for task in self._start_set():
-                if not task._call_bool_hook(task.start_hook, "start_hook"):
-                    for done in reversed(started):  # rewind, as 1.6 did for children
-                        done._stop_hook_owed = False
-                        done._run_stop_hook()
-                        done._set_state(_S.Stopped)
-                    return False
-                task._stop_hook_owed = True
-                task._set_state(_S.Running)
-                started.append(task)
-            if not act.is_running() and not act.start():
-                for done in reversed(started):
-                    done._finalize()
-                return False
-            return True
+            if self._engine.is_running() and not self._in_run:
+                return self._refuse("start", "it joined a running engine; it takes part from the next start")
+            return self._engine.start()
         finally:
             self._lock.release()
 
-    def _start_set(self) -> list[TaskCore]:
-        """The owner starts its Stopped/Active children with it; a child starts alone."""
-        if not self._is_owner():
-            return [self]
-        children = [t for t in self._engine.tasks if t is not self and t._state in ALLOWED_FROM["start"]]
-        return [self, *children]
-
     def stop(self) -> bool:
+        """Stop the activity; stop_hook runs for every task of the engine.  False if ours raised."""
         if not self._acquire():
             return False
         try:
-            act = self._engine.activity
-            if self._state not in ALLOWED_FROM["stop"] or act is None or not act.is_running():
+            if self._state not in ALLOWED_FROM["stop"]:
                 return self._refuse("stop")
-            if self._is_owner():
-                act.stop()  # joins the thread, then the engine finalizes every task it serves
-            else:
-                self._finalize()
-            return self._state is _S.Stopped
+            if not self._in_run or not self._engine.is_running():
+                return self._refuse("stop", "its activity does not run")
+            self._stop_failed = False
+            return self._engine.stop() and not self._stop_failed
         finally:
             self._lock.release()
-
-    def _finalize(self) -> None:
-        """Called once the engine no longer steps this task: stop_hook and Stopped."""
-        if self._stop_hook_owed:
-            self._stop_hook_owed = False
-            if not self._run_stop_hook():
-                return
-        if self._state in ACTIVE_STATES:
-            self._set_state(_S.Stopped)
 
     def reset_error(self) -> bool:
         if not self._acquire():
@@ -365,12 +356,7 @@ class TaskCore:
         try:
             if self._state not in ALLOWED_FROM["reset_error"]:
                 return self._refuse("reset_error")
-            act = self._engine.activity
-            if self._is_owner() and act is not None and act.is_running():
-                act.stop()
-            if self._stop_hook_owed:
-                self._stop_hook_owed = False
-                self._run_stop_hook()
+            self._settle_fatal()
             try:
                 ok = bool(self.reset_hook())
             except Exception:
@@ -383,21 +369,19 @@ class TaskCore:
 
     # -- run-time transitions (usually from the engine thread; lock-free) -----------------
     def warning(self) -> bool:
-        state = self._state
-        if state not in RUNNING_STATES:
+        """Enter RunTimeWarning.  Every call from a running state counts, as in 1.6."""
+        if self._state not in RUNNING_STATES:
             return False
-        if state is not _S.RunTimeWarning:
-            self._warnings += 1
-            self._set_state(_S.RunTimeWarning)
+        self._warnings += 1
+        self._set_state(_S.RunTimeWarning)
         return True
 
     def error(self) -> bool:
-        state = self._state
-        if state not in RUNNING_STATES:
+        """Enter RunTimeError (error_hook instead of update_hook).  Every call counts, as in 1.6."""
+        if self._state not in RUNNING_STATES:
             return False
-        if state is not _S.RunTimeError:
-            self._errors += 1
-            self._set_state(_S.RunTimeError)
+        self._errors += 1
+        self._set_state(_S.RunTimeError)
         return True
 
     def recovered(self) -> bool:
@@ -407,11 +391,12 @@ class TaskCore:
         return True
 
     def fatal(self) -> bool:
-        """Enter FatalError from any state; the engine then calls stop_hook and stops the activity."""
+        """Enter FatalError from any state; the engine then stops the activity (stop_hook runs)."""
         if self._state is _S.FatalError:
             return True
         self._set_state(_S.FatalError)
-        self._engine.request_fatal_handling()
+        if self._in_run:
+            self._engine.request_fatal_handling()
         return True
 
     fatal_error = fatal  # the manual's spelling

@@ -1,0 +1,150 @@
+"""A fast reader for CPF files in the canonical layout, the one Orocos and we write.
+
+lxml builds a tree and then each element costs a Python object; for a file of 10,000 doubles
+that walk takes longer than the parse.  This scanner splits the canonical layout into elements
+with one ``findall`` of one regular expression instead, and only builds the properties in Python.
+It accepts only a strict subset of XML it can check itself (fixed attribute order, no entities,
+no CDATA, no ``\\r``, no unknown tags, nothing between the elements but white space and comments)
+and gives up, returning None, on anything else *and on every error*: the lxml reader then reads
+the file again and is the one that decides what the file means and how a problem is reported.
+So the scanner may only ever be faster, never different; tests compare the two on every file
+they read.
+"""
+
+from __future__ import annotations
+
+import re
+from itertools import accumulate
+from operator import itemgetter, methodcaller
+from typing import Any
+
+from deployer.errors import ConfigError, SourceLocation
+from deployer.interface.properties import BAG_TYPE, Property, PropertyBag
+from deployer.marshalling.reading import SIMPLE_TYPES, simple_property
+
+_INVALID = "\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff"
+_ATTR = f'[^"<&\t\n\r{_INVALID}]*'
+_TEXT = f"[^<&\r{_INVALID}]*"
+_COMMENT = f"<!--(?:[^-\r{_INVALID}]|-(?!-))*-->"
+
+_HEAD = re.compile(
+    "\ufeff?"
+    '(?:<\\?xml version="1\\.[0-9]"(?: encoding="(?P<encoding>[A-Za-z0-9._-]+)")?'
+    '(?: standalone="(?:yes|no)")? ?\\?>)?'
+    f"(?:[ \t\n]+|{_COMMENT})*"
+    '(?:<!DOCTYPE properties(?: SYSTEM "[^"<&\t\n\r]*")? ?>)?'
+    f"(?:[ \t\n]+|{_COMMENT})*"
+    "<properties>[ \t\n]*"
+)
+# Each token is one element and the white space after it.  ``findall`` returns, per token, the
+# groups below; which alternative matched is told by a group that is never empty when it did
+# (hence ``+`` for the type attributes: an empty type goes to the lxml reader).
+_TOKEN = re.compile(
+    "((?:"
+    f'<simple(?: name="({_ATTR})")? type="({_ATTR}+)">'
+    f"(?:<description>({_TEXT})</description>)?<value>({_TEXT})</value></simple>"
+    f'|<struct(?: name="({_ATTR})")? type="({_ATTR}+)">'
+    f"|(<description>)({_TEXT})</description>"
+    "|(</struct>)"
+    "|(</properties>)"
+    f"|{_COMMENT}"
+    ")[ \t\n]*)"
+)
+
+
+class _NotCanonicalError(Exception):
+    """Not the canonical layout, or not valid: let the lxml reader have it."""
+
+
+class _Level:
+    __slots__ = ("description", "items", "line", "name", "type")
+
+    def __init__(self, name: str, type_string: str, line: int) -> None:
+        self.name = name
+        self.type = type_string
+        self.line = line
+        self.description = ""
+        self.items: list[Property[Any]] = []
+
+
+def scan_bytes(data: bytes, path: str, encoding: str | None = None) -> PropertyBag | None:
+    """The bag in ``data``, or None if only the full XML reader can tell."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
+    head = _HEAD.match(text)
+    if head is None:
+        return None
+    declared = head.group("encoding")
+    if encoding is None and declared is not None and declared.lower() not in ("utf-8", "utf8"):
+        return None
+    try:
+        return _scan(text, head.end(), path)
+    except (_NotCanonicalError, ConfigError):
+        return None
+
+
+def _scan(text: str, pos: int, path: str) -> PropertyBag:
+    tokens = _TOKEN.findall(text, pos)
+    wholes = list(map(itemgetter(0), tokens))
+    if sum(map(len, wholes)) != len(text) - pos:
+        raise _NotCanonicalError  # something between or after the tokens is not one of them
+    line = 1 + text.count("\n", 0, pos)
+    # the line each token starts on, counted without a Python-level step per token
+    starts = accumulate(map(methodcaller("count", "\n"), wholes), initial=line)
+    levels = [_Level("", "PropertyBag", line)]
+    top = levels[0]
+    add = top.items.append
+    trusted = Property.trusted
+    double = SIMPLE_TYPES["double"]
+    ended = False
+    for token, here in zip(tokens, starts, strict=False):  # starts has one more: the end
+        whole, name, type_string, description, value, struct_name, struct_type, opening, inner, close, end = (
+            token
+        )
+        if ended:
+            if not whole.startswith("<!--"):
+                raise _NotCanonicalError  # only comments may follow </properties>
+        elif type_string:
+            if "]]>" in description:
+                raise _NotCanonicalError
+            if type_string == "double" and "_" not in value and value.isascii():
+                # Most large files are mostly doubles: read them here, every other type (and every
+                # text float() refuses) through the one general path.
+                try:
+                    number = float(value)
+                except ValueError:
+                    pass
+                else:
+                    add(trusted(name, number, double, description, (path, here)))
+                    continue
+            if "]]>" in value:
+                raise _NotCanonicalError
+            add(simple_property(path, name, type_string, value, description, here))
+        elif struct_type:
+            top = _Level(struct_name, struct_type, here)
+            levels.append(top)
+            add = top.items.append
+        elif close:
+            if len(levels) == 1:
+                raise _NotCanonicalError
+            done = levels.pop()
+            top = levels[-1]
+            add = top.items.append
+            bag = PropertyBag(done.type)
+            bag.extend(done.items)
+            add(trusted(done.name, bag, BAG_TYPE, done.description, SourceLocation(path, done.line)))
+        elif opening:
+            if "]]>" in inner:
+                raise _NotCanonicalError
+            top.description = inner
+        elif end:
+            if len(levels) != 1:
+                raise _NotCanonicalError
+            ended = True
+    if not ended:
+        raise _NotCanonicalError
+    root = PropertyBag()
+    root.extend(top.items)
+    return root

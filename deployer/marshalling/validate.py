@@ -27,7 +27,7 @@ from deployer.marshalling.files import file_format
 from deployer.marshalling.reading import Problems
 from deployer.marshalling.yaml_format import read_yaml
 
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "cpf.xsd"
+SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "cpf.xsd"
 
 _SCHEMA_HINT = "see schemas/cpf.xsd for the elements and attributes a CPF file may hold"
 _CHECKED_ALONE = ("simple", "struct", "sequence")  # the schema's global elements

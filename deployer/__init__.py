@@ -8,7 +8,10 @@ the deployment layer) and so that each layer is only loaded when used.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # a static view of the lazy interface exports, for type checkers only
+    from deployer.interface import *  # noqa: F403
 
 __version__ = "0.1.0"
 

@@ -15,7 +15,8 @@ def main(argv: list[str]) -> int:
         names = list(SUITES)
     for name in names:
         if name not in SUITES:
-            print(f"unknown benchmark suite {name!r}; choose from {', '.join(SUITES)} or all", file=sys.stderr)
+            choices = ", ".join(SUITES)
+            print(f"unknown benchmark suite {name!r}; choose from {choices} or all", file=sys.stderr)
             return 2
         module = importlib.import_module(f"benchmarks.{name}")
         module.run(quick=quick)

@@ -164,6 +164,7 @@ def setup_logging(
         root.removeHandler(handler)
         handler.close()
     _installed.clear()
+    root.setLevel(logging.NOTSET)  # hand the level back to whoever configured logging before us
     root.propagate = True
     formatter = OrocosFormatter()
     lowest = logging.CRITICAL + 100
@@ -197,3 +198,4 @@ def shutdown_logging() -> None:
         root.removeHandler(handler)
         handler.close()
     _installed.clear()
+    root.setLevel(logging.NOTSET)  # hand the level back to whoever configured logging before us

@@ -13,7 +13,6 @@ from __future__ import annotations
 from typing import Any
 
 import click
-from deployer.cli.types_cmd import types_command
 
 from deployer import __version__
 from deployer.cli.check import check_command
@@ -21,6 +20,7 @@ from deployer.cli.ocl import ocl_command, split_passthrough
 from deployer.cli.options import Settings, common_options
 from deployer.cli.report import EXIT_DEPLOYMENT_ERROR, print_errors, report_bug
 from deployer.cli.run import run_command
+from deployer.cli.types_cmd import types_command
 from deployer.errors import ConfigError
 
 

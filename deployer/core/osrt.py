@@ -75,6 +75,11 @@ def _warn_once(key: str, message: str) -> None:
 
 
 def _libc() -> ctypes.CDLL | None:
+    # Try the Linux soname first: ctypes.util.find_library runs ldconfig, ~10 ms at every start-up.
+    try:
+        return ctypes.CDLL("libc.so.6", use_errno=True)
+    except OSError:
+        pass
     name = ctypes.util.find_library("c")
     try:
         return ctypes.CDLL(name, use_errno=True) if name else None

@@ -72,7 +72,7 @@ def check_files(deployer: DeploymentComponent, paths: list[str]) -> list[ConfigE
         plan = plan_connection(name, usable, lookup, port_names, policies.get(name), final=True)
         if plan is not None:
             errors.extend(_port_hint(e) for e in plan[1])
-    return _unique(errors)
+    return _in_reading_order(_unique(errors))
 
 
 def _instance(
@@ -123,6 +123,19 @@ def _port_hint(error: ConfigError) -> ConfigError:
         return error
     hint = (error.hint or "") + "; ports a component creates in configure_hook cannot be seen by check"
     return type(error)(error.message, location=error.location, hint=hint)
+
+
+def _in_reading_order(errors: list[ConfigError]) -> list[ConfigError]:
+    """Files in the order given, and inside a file by line, so the list reads top to bottom."""
+    files: dict[str, int] = {}
+    for error in errors:
+        files.setdefault(error.location.path if error.location else "", len(files))
+
+    def key(error: ConfigError) -> tuple[int, int]:
+        loc = error.location
+        return (files[loc.path if loc else ""], (loc.line or 0) if loc else 0)
+
+    return sorted(errors, key=key)
 
 
 def _unique(errors: list[ConfigError]) -> list[ConfigError]:

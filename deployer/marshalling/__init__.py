@@ -6,6 +6,7 @@ PropertyBags; ``read_property_file``/``write_property_file`` pick the format by 
 properties with Orocos semantics.  Files are always written atomically.
 """
 
+from deployer.interface.services import register_service
 from deployer.marshalling.atomic import atomic_write_bytes, atomic_write_text
 from deployer.marshalling.cpf_reader import read_cpf, read_cpf_bytes, read_cpf_string
 from deployer.marshalling.cpf_writer import cpf_to_string, write_cpf
@@ -13,6 +14,10 @@ from deployer.marshalling.files import file_format, read_property_file, to_text,
 from deployer.marshalling.service import OROCOS_NAMES, Marshalling, PropertyOwner
 from deployer.marshalling.validate import validate_file
 from deployer.marshalling.yaml_format import read_yaml, read_yaml_string, write_yaml, yaml_to_string
+
+# Every component gets ``component.marshalling`` (RTT 1.x: a task object present in every TaskContext)
+# once this layer is loaded.
+register_service("marshalling", Marshalling)
 
 __all__ = [
     "OROCOS_NAMES",

@@ -5,6 +5,10 @@
   condition always holds;
 * ``the_event(the_data)`` is handled asynchronously by the component itself ("Receiving Event");
 * ``the_data_port`` starts at ``"World"``; ``the_buffer_port`` buffers 13 strings.
+
+:class:`OCLHelloWorld` adds OCL 2's output port ``the_results``, so that OCL 2's own
+``helloworld.xml`` (``the_results`` -> ``the_buffer_port`` over a BUFFER connection) deploys
+unchanged next to the 1.x files that use ``the_data_port``.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from deployer import (
     Constant,
     DataPort,
     Event,
+    OutputPort,
     Property,
     TaskContext,
     command,
@@ -56,3 +61,9 @@ class HelloWorld(TaskContext):
 
     def receive_event(self, the_data: str) -> None:
         self.log.info("Receiving Event: %s", the_data)
+
+
+class OCLHelloWorld(HelloWorld):
+    """``OCL::HelloWorld``: the manual's HelloWorld plus OCL 2's ``the_results`` output port."""
+
+    the_results = OutputPort(str, description="OCL 2's output: connect it to another's the_buffer_port.")

@@ -10,6 +10,9 @@ unit files written for OCL's ``deployer-gnulinux``.
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 from typing import Any
 
 import click
@@ -18,7 +21,7 @@ from deployer import __version__
 from deployer.cli.check import check_command
 from deployer.cli.ocl import ocl_command, split_passthrough
 from deployer.cli.options import Settings, common_options
-from deployer.cli.report import EXIT_DEPLOYMENT_ERROR, print_errors, report_bug
+from deployer.cli.report import EXIT_DEPLOYMENT_ERROR, EXIT_OK, print_errors, report_bug
 from deployer.cli.run import run_command
 from deployer.cli.types_cmd import types_command
 from deployer.errors import ConfigError
@@ -39,6 +42,12 @@ def guarded(call: Any, ctx: click.Context) -> Any:
     except ConfigError as error:
         print_errors([error])
         ctx.exit(EXIT_DEPLOYMENT_ERROR)
+    except BrokenPipeError:
+        # `deployer types | head`: the reader left; not an error, and nothing more can be printed.
+        # so that the interpreter's final flush of stdout does not fail again (tests: no real file)
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        ctx.exit(EXIT_OK)
     except KeyboardInterrupt:
         click.echo("deployer: interrupted", err=True)
         ctx.exit(128 + 2)

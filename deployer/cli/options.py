@@ -17,6 +17,7 @@ from typing import Any, TypeVar
 
 import click
 
+from deployer.cli.console import quiet_tracebacks
 from deployer.core.logger import LogLevel, parse_level, setup_logging
 from deployer.service.journald import JournaldPriorityHandler, stderr_is_journal
 
@@ -45,7 +46,8 @@ class Settings:
         return stderr_is_journal() if self.journald is None else self.journald
 
     def setup_logging(self, *, file_logging: bool = True) -> None:
-        handler = JournaldPriorityHandler(sys.stderr) if self.use_journald() else None
+        journald = self.use_journald()
+        handler = JournaldPriorityHandler(sys.stderr) if journald else None
         setup_logging(
             self.log_level,
             console=self.console_log,
@@ -53,6 +55,8 @@ class Settings:
             file_logging=file_logging,
             environ=dict(os.environ),
         )
+        if not journald:  # the journal is a log store: it keeps whole tracebacks
+            quiet_tracebacks()
 
 
 def settings_of(ctx: click.Context) -> Settings:

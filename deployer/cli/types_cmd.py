@@ -9,6 +9,7 @@ unless ``--all`` asks for them.
 from __future__ import annotations
 
 import inspect
+import os
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -84,8 +85,8 @@ def describe_type(
 ) -> list[str]:
     also = f"  (also {', '.join(aliases)})" if aliases else ""
     lines = [f"{name}{also}  [{cls.__module__}.{cls.__qualname__}]"]
-    doc = inspect.getdoc(cls)
-    if doc:
+    doc = inspect.cleandoc(cls.__doc__) if "__doc__" in vars(cls) and cls.__doc__ else ""
+    if doc:  # the class's own docstring; an undocumented class does not show TaskContext's
         lines.append(f"  {doc.splitlines()[0]}")
     try:
         component = registry.create(name, f"{name.replace('::', '_')}_types")
@@ -172,6 +173,6 @@ def types_command(
     settings_of(ctx).setup_logging(file_logging=False)
     registry = ComponentRegistry()
     for target in imports:
-        registry.import_(target)
+        registry.import_(target, base_dir=os.getcwd())  # `--import my_components` finds ./my_components.py
     for line in list_types(registry, type_names, show_all=show_all, names_only=names_only):
         click.echo(line)

@@ -33,6 +33,7 @@ from deployer.core.osrt import ORO_SCHED_RT, SCHEDULER_NAMES
 from deployer.core.states import TaskState
 from deployer.deployment.activities import build_activity
 from deployer.deployment.dialects import DEFAULT_DIALECT, Dialect
+from deployer.deployment.failures import capture_failures
 from deployer.deployment.files import apply_property_file
 from deployer.deployment.model import (
     EXISTING_COMPONENT_TYPES,
@@ -708,13 +709,17 @@ class DeploymentComponent(TaskContext):
                     [ConfigError(f"could not set the activity of {component.name}", location=where)],
                     _CONFIGURE_FAILED,
                 )
-        if spec.auto_conf and not component.configure():
-            error = ConfigError(
-                f"Component {component.name} returns false in configure()",
-                location=spec.location,
-                hint="its configure_hook refused, or raised (the traceback is in the log)",
-            )
-            self._fail([error], _CONFIGURE_FAILED)
+        if spec.auto_conf:
+            with capture_failures(component.log) as failures:
+                configured = component.configure()
+            if not configured:
+                said = f": {failures.reason}" if failures.reason else ""
+                error = ConfigError(
+                    f"Component {component.name} returns false in configure(){said}",
+                    location=spec.location,
+                    hint="its configure_hook refused, or raised (tracebacks are in the log file)",
+                )
+                self._fail([error], _CONFIGURE_FAILED)
 
     # -- start -------------------------------------------------------------------------------------
     def _start(self, records: list[_Loaded], group: int) -> None:
@@ -722,15 +727,19 @@ class DeploymentComponent(TaskContext):
             component = record.component
             if not record.spec.auto_start or component is self or component.is_running():
                 continue
-            if not component.start():
+            with capture_failures(component.log) as failures:
+                started = component.start()
+            if not started:
                 if not component.is_configured():
                     reason = "it is not configured (set AutoConf, or configure it first)"
                 elif component.activity is None:
                     reason = "it has no activity (give it an Activity struct)"
                 elif isinstance(component.activity, SlaveActivity) and not _master_runs(component.activity):
                     reason = "the master of its SlaveActivity is not running (give the master AutoStart)"
+                elif failures.reason:
+                    reason = f"its start_hook refused or raised: {failures.reason}"
                 else:
-                    reason = "its start_hook refused, or raised (the traceback is in the log)"
+                    reason = "its start_hook refused, or raised (tracebacks are in the log file)"
                 error = ConfigError(
                     f"Component {component.name} could not be started: {reason}",
                     location=record.spec.location,

@@ -15,12 +15,13 @@ earlier, further ones are appended.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from collections.abc import Callable
 from typing import Any
 
 from deployer.core.logger import get_logger
-from deployer.core.osrt import ORO_SCHED_RT, parse_scheduler
+from deployer.core.osrt import HIGHEST_PRIORITY, LOWEST_PRIORITY, ORO_SCHED_RT, parse_scheduler
 from deployer.deployment.dialects import (
     CONN_POLICY_FIELDS,
     CONN_POLICY_SYMBOLS,
@@ -500,7 +501,15 @@ class _Parser:
         location: SourceLocation | None,
     ) -> ActivitySpec | None:
         period, period_at = values.get("Period", (0.0, location))
-        priority = int(values.get("Priority", (0, location))[0])
+        priority, priority_at = values.get("Priority", (0, location))
+        if not LOWEST_PRIORITY <= priority <= HIGHEST_PRIORITY:
+            self.error(
+                f"'Priority' of {owner} must be {LOWEST_PRIORITY}..{HIGHEST_PRIORITY}, got {priority}",
+                priority_at,
+                f"ORO_SCHED_RT priorities run from 1 (lowest) to {HIGHEST_PRIORITY} (highest); "
+                "ORO_SCHED_OTHER ignores the priority (write 0)",
+            )
+            return None
         scheduler = ORO_SCHED_RT
         if "Scheduler" in values:
             text, at = values["Scheduler"]
@@ -513,8 +522,12 @@ class _Parser:
         master: str | None = None
         if "Master" in values:
             master = str(values["Master"][0]).strip() or None
-        if period < 0 or period != period:
-            self.error(f"'Period' of {owner} must be >= 0 seconds, got {period}", period_at)
+        if period < 0 or not math.isfinite(period):
+            self.error(
+                f"'Period' of {owner} must be a finite number of seconds >= 0, got {period}",
+                period_at,
+                '<simple name="Period" type="double"><value>0.01</value></simple> (0: not periodic)',
+            )
             return None
         if kind is ActivityKind.PERIODIC and not period > 0:
             self.error(

@@ -38,6 +38,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from deployer.core.logger import get_logger
+from deployer.deployment.failures import exception_line
 from deployer.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -378,8 +379,9 @@ def _qualname(cls: type) -> str:
 
 
 def _import_failed(name: str, exc: BaseException) -> ConfigError:
-    _log.error("importing '%s' raised", name, exc_info=(type(exc), exc, exc.__traceback__))
+    # The error below says what and where; the traceback is for the log file, not the console.
+    _log.info("importing '%s' raised", name, exc_info=(type(exc), exc, exc.__traceback__))
     return ConfigError(
-        f"importing '{name}' failed: {type(exc).__name__}: {exc}",
-        hint="the traceback is in the log; fix the module so that importing it succeeds",
+        f"importing '{name}' failed: {exception_line(exc)}",
+        hint="fix the module so that importing it succeeds (the traceback is in the log file)",
     )

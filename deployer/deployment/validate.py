@@ -8,9 +8,11 @@ none is raised, so ``check`` lists them all and ``kick_start`` refuses before cr
 from __future__ import annotations
 
 import difflib
+import os
 from collections.abc import Mapping
 
 from deployer.core.logger import get_logger
+from deployer.core.osrt import cpus_of_mask
 from deployer.deployment.model import ActivityKind, ComponentSpec, DeploymentSpec, ScriptKind
 from deployer.deployment.plugins import ComponentRegistry
 from deployer.errors import ConfigError, NameNotFoundError, SourceLocation
@@ -162,6 +164,18 @@ def _check_activity(
             )
         )
         return
+    mask = act.cpu_affinity
+    if mask is not None and mask not in (0, ~0) and not cpus_of_mask(mask):
+        count = os.cpu_count() or 1
+        errors.append(
+            ConfigError(
+                f"CpuAffinity {mask:#x} of the activity of '{comp.name}' names no CPU of this machine "
+                f"(it has {count}: CPUs 0-{count - 1}, mask {(1 << count) - 1:#x})",
+                location=act.location,
+                hint="CpuAffinity is a bit mask, bit n = CPU n (3 = CPUs 0 and 1); leave it out to use "
+                "every CPU",
+            )
+        )
     if act.kind is not ActivityKind.SLAVE or act.master is None:
         return
     master = act.master

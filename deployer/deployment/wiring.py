@@ -134,6 +134,10 @@ def plan_connection(
                     hint="ports of one connection carry the same type",
                 )
             )
+    if policy is not None:
+        errors.extend(
+            _model_mismatch(name, entry, port, policy) for entry, port in found if _misfits(port, policy)
+        )
     if errors:
         return [], errors
     writer_ports = [p for _, p in writers]
@@ -146,3 +150,20 @@ def plan_connection(
     if not links:
         _log.warning("connection %s has writers only: %s", name, ", ".join(p.full_name for p in writer_ports))
     return links, []
+
+
+def _misfits(port: Port, policy: ConnPolicy) -> bool:
+    """An RTT 1.x port only joins connections of its own model (data or buffer)."""
+    return port.model is not None and (port.model == "buffer") != policy.buffered
+
+
+def _model_mismatch(name: str, entry: PortSpec, port: Port, policy: ConnPolicy) -> ConfigError:
+    kind = "buffer" if port.model == "buffer" else "data"
+    wanted = "BUFFER or CIRCULAR_BUFFER" if kind == "buffer" else "DATA"
+    return ConfigError(
+        f"{port.full_name} is an RTT 1.x {kind} port; connection '{name}' is {policy.describe()} "
+        f"(a {kind} port takes {wanted} connections)",
+        location=entry.location,
+        hint=f"set 'type' of the ConnPolicy '{name}' to {wanted.split()[0]}, or put the port in another "
+        "connection",
+    )

@@ -235,7 +235,8 @@ class Runner:
         if event.kind == "shutdown-request":
             code, reason = event.args
             self.stop_reason = f"supervisor: {reason}"
-            _log.error("the supervisor requested a shutdown (exit code %s): %s", code, reason)
+            # the supervisor logged the reason as critical already; this only marks the shutdown
+            _log.info("shutting down at the supervisor's request (exit code %s)", code)
             return int(code) if isinstance(code, int) and code != 0 else EXIT_FAILURE
         if event.kind == "state":
             self._refresh_status()  # at once: a shutdown request may follow in the same batch

@@ -206,3 +206,76 @@ def test_types_imports_a_users_module(runner: CliRunner) -> None:
 def test_props_commands_are_mounted(runner: CliRunner) -> None:
     result = runner.invoke(cli, ["props", "--help"])
     assert result.exit_code == 0
+
+
+RAISES = """<?xml version="1.0"?>
+<properties>
+  <simple name="Import" type="string"><value>tests.deployment.sample_components</value></simple>
+  <struct name="R" type="Raises">
+    <struct name="Activity" type="SlaveActivity"></struct>
+    <simple name="AutoConf" type="boolean"><value>1</value></simple>
+  </struct>
+</properties>
+"""
+
+
+def test_a_hook_that_raises_is_one_console_line_and_a_traceback_in_the_log_file(
+    runner: CliRunner, tmp_path: Path
+) -> None:
+    app = _write(tmp_path / "app.xml", RAISES)
+    result = runner.invoke(cli, ["run", "--duration", "5", str(app)])
+    assert result.exit_code == 1
+    assert "Traceback" not in result.output
+    assert (
+        f"{app}:4: Component R returns false in configure(): raised RuntimeError: the hardware is not there ("
+        in result.stderr
+    )
+    logged = [line for line in result.stderr.splitlines() if "R.configure_hook() raised" in line]
+    assert len(logged) == 1
+    assert logged[0].endswith(f"in configure_hook); traceback in {tmp_path / 'orocos.log'}")
+    assert "Traceback" in (tmp_path / "orocos.log").read_text()
+    # asked for detail: the console shows the traceback again
+    verbose = runner.invoke(cli, ["-l", "debug", "run", "--duration", "5", str(app)])
+    assert "Traceback" in verbose.stderr
+
+
+def test_a_module_that_fails_to_import_names_its_own_line(runner: CliRunner, tmp_path: Path) -> None:
+    _write(tmp_path / "broken.py", "import os\nimport no_such_module_here\n")
+    app = _write(
+        tmp_path / "app.xml",
+        '<?xml version="1.0"?>\n<properties>\n'
+        '<simple name="Import" type="string"><value>broken.py</value></simple>\n</properties>\n',
+    )
+    result = runner.invoke(cli, ["check", str(app)])
+    assert result.exit_code == 1
+    assert result.stdout.startswith(
+        f"{app}:3: importing 'broken.py' failed: ModuleNotFoundError: No module named "
+        "'no_such_module_here' (broken.py:2 in <module>)"
+    )
+    assert "Traceback" not in result.output
+
+
+def test_types_imports_a_bare_module_name_from_the_current_directory(
+    runner: CliRunner, tmp_path: Path
+) -> None:
+    _write(
+        tmp_path / "cwd_gripper_parts.py",
+        "from deployer import TaskContext, Property\n\n\n"
+        "class Gripper(TaskContext):\n    Force = Property(1.0, 'grip force')\n",
+    )
+    result = runner.invoke(cli, ["types", "--import", "cwd_gripper_parts", "Gripper"])
+    assert result.exit_code == 0, result.output
+    lines = result.stdout.splitlines()
+    assert lines[0] == "Gripper  [cwd_gripper_parts.Gripper]"
+    # an undocumented class shows no docstring, rather than TaskContext's
+    assert lines[1] == "  Properties:"
+
+
+def test_a_closed_pipe_is_not_a_bug(runner: CliRunner, monkeypatch: pytest.MonkeyPatch) -> None:
+    def reader_left(*args: object, **kwargs: object) -> None:
+        raise BrokenPipeError(32, "Broken pipe")  # what `deployer types | head -1` gets
+
+    monkeypatch.setattr("deployer.cli.types_cmd.click.echo", reader_left)
+    result = runner.invoke(cli, ["types"])
+    assert result.exit_code == 0
+    assert "internal error" not in result.output

@@ -5,7 +5,14 @@ from __future__ import annotations
 import threading
 
 from deployer import TaskContext
-from deployer.interface import InputPort, OutputPort, Property, ReadBufferPort, WriteBufferPort
+from deployer.interface import (
+    InputPort,
+    OutputPort,
+    Property,
+    ReadBufferPort,
+    ReadDataPort,
+    WriteBufferPort,
+)
 
 #: every component that ran a hook, in order: ("Name", "hook"); tests clear it
 EVENTS: list[tuple[str, str]] = []
@@ -81,6 +88,20 @@ class Refuses(_Recording):
     def configure_hook(self) -> bool:
         EVENTS.append((self.name, "configure"))
         return False
+
+
+class RefusesSaying(_Recording):
+    """configure_hook logs why, then returns False."""
+
+    def configure_hook(self) -> bool:
+        self.log.error("the gripper is not calibrated")
+        return False
+
+
+class DataReader(_Recording):
+    """An RTT 1.x data port that reads floats."""
+
+    inp = ReadDataPort(float)
 
 
 class Raises(_Recording):

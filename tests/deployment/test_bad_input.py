@@ -172,8 +172,56 @@ def test_configure_hook_that_raises(
 ) -> None:
     path = write("app.xml", component("R", "Raises", slave(), flags()))
     with caplog.at_level(logging.ERROR, logger="rtt"):
-        assert "Component R returns false in configure()" in refused(deployer, path)
-    assert "the hardware is not there" in caplog.text  # the traceback is logged
+        text = refused(deployer, path)
+    # the error says what the hook raised and where, not only that configure() failed
+    assert text.startswith(
+        f"{path}:5: Component R returns false in configure(): "
+        "raised RuntimeError: the hardware is not there ("
+    )
+    assert "sample_components.py:" in text and "in configure_hook)" in text
+    assert "Traceback" in caplog.text  # the traceback is logged
+
+
+def test_configure_hook_that_refuses_says_what_the_component_logged(
+    deployer: DeploymentComponent, write: Writer
+) -> None:
+    path = write("app.xml", component("R", "RefusesSaying", slave(), flags()))
+    assert refused(deployer, path).startswith(
+        f"{path}:5: Component R returns false in configure(): the gripper is not calibrated"
+    )
+
+
+def test_a_data_port_in_a_buffer_connection_is_found_by_check_too(
+    deployer: DeploymentComponent, write: Writer
+) -> None:
+    body = (
+        component("W", "BufferWriter", slave(), flags(), ports(outbuf="C"))
+        + component("R", "DataReader", slave(), flags(), ports(inp="C"))
+        + '<struct name="C" type="ConnPolicy"><simple name="type" type="short"><value>1</value></simple>'
+        '<simple name="size" type="short"><value>4</value></simple></struct>\n'
+    )
+    path = write("app.xml", body)
+    expected = (
+        f"{path}:6: R.inp is an RTT 1.x data port; connection 'C' is BUFFER(size=4) "
+        "(a data port takes DATA connections)"
+    )
+    assert [e.render().splitlines()[0] for e in deployer.check([str(path)])] == [expected]
+    assert refused(deployer, path).startswith(expected)
+
+
+def test_cpu_affinity_naming_no_cpu_of_this_machine(
+    deployer: DeploymentComponent, write: Writer, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr("os.cpu_count", lambda: 2)
+    activity = (
+        '<struct name="Activity" type="PeriodicActivity"><simple name="Period" type="double"><value>0.01'
+        '</value></simple><simple name="CpuAffinity" type="ushort"><value>4</value></simple></struct>'
+    )
+    path = write("app.xml", component("S", "Sensor", activity, flags()))
+    assert refused(deployer, path).startswith(
+        f"{path}:5: CpuAffinity 0x4 of the activity of 'S' names no CPU of this machine "
+        "(it has 2: CPUs 0-1, mask 0x3)"
+    )
 
 
 def test_a_start_failure_stops_the_components_already_started(

@@ -325,6 +325,26 @@ def test_every_problem_is_reported_not_only_the_first(write: Writer) -> None:
             "</value></simple></struct>",
             "valid fields: none",
         ),
+        (
+            '<struct name="Activity" type="PeriodicActivity"><simple name="Period" type="double"><value>inf'
+            "</value></simple></struct>",
+            "'Period' of the PeriodicActivity of 'A' must be a finite number of seconds >= 0, got inf",
+        ),
+        (
+            '<struct name="Activity" type="Activity"><simple name="Period" type="double"><value>nan'
+            "</value></simple></struct>",
+            "must be a finite number of seconds >= 0, got nan",
+        ),
+        (
+            '<struct name="Activity" type="PeriodicActivity"><simple name="Period" type="double"><value>0.1'
+            '</value></simple><simple name="Priority" type="short"><value>200</value></simple></struct>',
+            "'Priority' of the PeriodicActivity of 'A' must be 0..99, got 200",
+        ),
+        (
+            '<struct name="Activity" type="NonPeriodicActivity"><simple name="Priority" type="short">'
+            "<value>-5</value></simple></struct>",
+            "must be 0..99, got -5",
+        ),
     ],
 )
 def test_activity_structs_are_checked(write: Writer, activity: str, expected: str) -> None:

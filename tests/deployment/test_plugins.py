@@ -40,9 +40,12 @@ def write_module(folder: Path, filename: str, name: str) -> Path:
 def test_entry_points_give_the_built_in_types_and_their_ocl_names() -> None:
     registry = ComponentRegistry()
     hello = registry.resolve("HelloWorld")
-    assert registry.resolve("OCL::HelloWorld") is hello
+    ocl_hello = registry.resolve("OCL::HelloWorld")
+    # OCL 2's HelloWorld is the manual's plus its 'the_results' port, so OCL's own files deploy
+    assert issubclass(ocl_hello, hello) and ocl_hello is not hello
     component = registry.create("OCL::HelloWorld", "Hello")
-    assert type(component) is hello and component.name == "Hello"
+    assert type(component) is ocl_hello and component.name == "Hello"
+    assert "the_results" in component.ports()
 
 
 def test_ocl_prefix_is_stripped_when_no_exact_name_exists() -> None:

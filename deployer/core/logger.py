@@ -186,6 +186,10 @@ def setup_logging(
         lowest = min(lowest, file_level)
     root.setLevel(lowest)
     log = get_logger("Logger")
+    # The file is appended to across runs (a crashed run's lines must survive the restart), so each
+    # run says where it begins; the times after it count from this process's start.
+    started = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(_START_WALL))
+    log.info("Logging started: process %d, time 0.000 = %s", os.getpid(), started)
     if problem:
         log.error(problem)
     return root

@@ -117,7 +117,8 @@ def apply_thread_settings(settings: ThreadSettings, label: str) -> ThreadSetting
                 "/etc/security/limits.conf rtprio) to get real-time scheduling.",
             )
             scheduler, priority = ORO_SCHED_OTHER, 0
-    if settings.cpu_affinity is not None and settings.cpu_affinity != ~0:
+    # 0 and ~0 both mean "every CPU", as in RTT
+    if settings.cpu_affinity is not None and settings.cpu_affinity not in (0, ~0):
         cpus = cpus_of_mask(settings.cpu_affinity)
         if not cpus:
             _warn_once(

@@ -21,6 +21,9 @@ class TaskState(IntEnum):
     RunTimeWarning = 6
     RunTimeError = 7
 
+    def __str__(self) -> str:  # IntEnum would print the number; people read state names
+        return self.name
+
     @property
     def letter(self) -> str:
         """The status character the TaskBrowser prints after a component name."""

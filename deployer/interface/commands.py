@@ -64,6 +64,9 @@ _CONDITION_POLL = 0.01
 
 
 class CommandStatus(IntEnum):
+    def __str__(self) -> str:  # the status name, as the TaskBrowser shows it, not the number
+        return self.name
+
     NotReady = 0
     Ready = 1
     Sent = 2

@@ -55,6 +55,14 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
         mode = 0o666 & ~_current_umask()
     except OSError as exc:
         raise _io_error(path, exc) from None
+    else:
+        # A rename would replace a file its owner made read-only (even as root): honour the intent.
+        if not mode & 0o222 or not os.access(target, os.W_OK):
+            raise ConfigError(
+                "refusing to replace a read-only file",
+                location=SourceLocation(os.fspath(path)),
+                hint=f"make it writable (chmod u+w {os.fspath(path)}) or write to another file",
+            )
     try:
         fd, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
     except OSError as exc:

@@ -149,7 +149,8 @@ def test_console_at_warning_file_at_info(rtt_logger: logging.Logger, tmp_path: P
     log.debug("nowhere")
     shutdown_logging()
     console = stream.getvalue().splitlines()
-    infile = logfile.read_text().splitlines()
+    header, *infile = logfile.read_text().splitlines()
+    assert re.search(r"\[Logger\] Logging started: process \d+, time 0\.000 = \d{4}-\d\d-\d\d ", header)
     assert [LINE.match(x).group(3) for x in console] == ["in both"]  # type: ignore[union-attr]
     assert [LINE.match(x).group(3) for x in infile] == ["only in the file", "in both"]  # type: ignore[union-attr]
     assert LINE.match(infile[0]).group(2) == "Comp"  # type: ignore[union-attr]

@@ -73,6 +73,17 @@ def test_affinity_mask_naming_no_cpu(caplog: pytest.LogCaptureFixture) -> None:
     assert any("names no existing CPU" in r.getMessage() for r in caplog.records)
 
 
+@pytest.mark.parametrize("mask", [0, ~0])
+def test_affinity_zero_and_all_ones_mean_every_cpu(
+    mask: int, monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    calls: list[object] = []
+    monkeypatch.setattr(os, "sched_setaffinity", lambda *a: calls.append(a))
+    with caplog.at_level(logging.WARNING, logger="rtt"):
+        osrt.apply_thread_settings(osrt.ThreadSettings(ORO_SCHED_OTHER, 0, mask), "all")
+    assert calls == [] and not caplog.records
+
+
 def test_rt_granted(monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[tuple[int, int, int]] = []
 

@@ -232,3 +232,8 @@ def test_update_and_trigger_forward_to_the_activity() -> None:
     assert task.update() is True
     assert task.calls == ["start", "update"]
     assert act.trigger() is False  # a slave without master has nobody to ask
+
+
+def test_states_print_by_name() -> None:
+    assert str(TaskState.RunTimeWarning) == "RunTimeWarning"
+    assert f"{TaskState.Running}" == "Running"

@@ -46,6 +46,17 @@ def test_keeps_permissions_of_an_existing_file(tmp_path: Path) -> None:
     assert path.stat().st_mode & 0o777 == 0o600
 
 
+def test_a_read_only_file_is_not_replaced_even_by_root(tmp_path: Path) -> None:
+    path = tmp_path / "tuned.cpf"
+    path.write_text("keep me")
+    path.chmod(0o444)
+    with pytest.raises(ConfigError, match=r"tuned\.cpf: refusing to replace a read-only file") as info:
+        atomic_write_text(path, "overwritten")
+    assert "chmod u+w" in str(info.value)
+    assert path.read_text() == "keep me"
+    assert [p.name for p in tmp_path.iterdir()] == ["tuned.cpf"]
+
+
 def test_new_file_gets_the_umask_default(tmp_path: Path) -> None:
     old = os.umask(0o027)
     try:

@@ -134,6 +134,15 @@ class Activity:
     def is_in_thread(self) -> bool:
         return False
 
+    def thread_alive(self) -> bool | None:
+        """Whether the OS thread stepping this activity is alive; None if it has no thread of its own.
+
+        For supervisors and watchdogs: a running activity whose thread died steps nothing, and its
+        state alone does not show it.  Slave activities (and periodic ones on a ManualClock, whose
+        timer has no thread but can still be closed) answer without a thread.
+        """
+        return None
+
     @property
     def thread_settings(self) -> ThreadSettings:
         return ThreadSettings(self.scheduler, self.priority, self.cpu_affinity)
@@ -255,6 +264,10 @@ class NonPeriodicActivity(Activity):
     def is_in_thread(self) -> bool:
         thread = self._thread
         return thread is not None and thread is threading.current_thread()
+
+    def thread_alive(self) -> bool | None:
+        thread = self._thread
+        return None if thread is None else thread.is_alive()
 
     def _before_start(self) -> None:
         old = self._thread

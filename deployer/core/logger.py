@@ -159,13 +159,8 @@ def setup_logging(
     env = os.environ if environ is None else environ
     env_level, problem = console_level_from_env(env)
     level = console_level if console_level is not None else env_level
+    shutdown_logging()
     root = logging.getLogger(ROOT)
-    for handler in _installed:
-        root.removeHandler(handler)
-        handler.close()
-    _installed.clear()
-    root.setLevel(logging.NOTSET)  # hand the level back to whoever configured logging before us
-    root.propagate = True
     formatter = OrocosFormatter()
     lowest = logging.CRITICAL + 100
     if console and level is not None and level is not LogLevel.Never:
@@ -203,3 +198,4 @@ def shutdown_logging() -> None:
         handler.close()
     _installed.clear()
     root.setLevel(logging.NOTSET)  # hand the level back to whoever configured logging before us
+    root.propagate = True

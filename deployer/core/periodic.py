@@ -211,6 +211,11 @@ class TimerThread:
     def is_alive(self) -> bool:
         return not self._closed
 
+    def thread_alive(self) -> bool:
+        """Not closed, and its OS thread (when it has one: not on a ManualClock) still runs."""
+        thread = self._thread
+        return not self._closed and (thread is None or thread.is_alive())
+
     def in_thread(self) -> bool:
         thread = self._thread
         if thread is not None:
@@ -466,6 +471,10 @@ class PeriodicActivity(Activity):
     def is_in_thread(self) -> bool:
         timer = self._timer
         return timer is not None and timer.in_thread()
+
+    def thread_alive(self) -> bool | None:
+        timer = self.timer_thread
+        return None if timer is None else timer.thread_alive()
 
     def describe(self) -> str:
         return f"PeriodicActivity(period={self.period:g}s, priority={self.priority})"

@@ -39,15 +39,16 @@ from __future__ import annotations
 import dataclasses
 import sys
 import threading
+import typing
 from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from deployer.core.logger import get_logger
 from deployer.errors import ConfigError, SourceLocation, TypeMismatchError
 from deployer.interface.properties import Property, PropertyBag
-from deployer.interface.types import TypeInfo
+from deployer.interface.types import StructType, TypeInfo, types
 
 if TYPE_CHECKING:
     from deployer.interface.ports import Port
@@ -210,6 +211,47 @@ def _field_value(field: dataclasses.Field[Any], value: object, where: SourceLoca
         f"ConnPolicy field {field.name!r} takes a {kind} value, got {value!r}", location=where
     )
 
+
+
+@dataclass(frozen=True, eq=False)
+class ConnPolicyType(StructType):
+    """``ConnPolicy`` as a registered struct type, so console and script members can take one.
+
+    Bags compose through :meth:`ConnPolicy.from_bag` (its lenient integer fields, its refusal of
+    unknown fields, its validation) and decompose in the 2.x field order.
+    """
+
+    immutable: ClassVar[bool] = True
+
+    def convert(self, value: object) -> ConnPolicy:
+        if isinstance(value, ConnPolicy):
+            return value
+        if isinstance(value, PropertyBag):
+            return self.from_bag(value)
+        raise self.mismatch(value)
+
+    def default(self) -> ConnPolicy:
+        return ConnPolicy()
+
+    def to_bag(self, value: Any) -> PropertyBag:
+        return typing.cast(ConnPolicy, value).to_bag()
+
+    def from_bag(self, bag: PropertyBag) -> ConnPolicy:
+        if bag.type != self.name:
+            raise TypeMismatchError(
+                f"expected a struct of type {self.name!r}, got one of type {bag.type!r}",
+                hint=f'set type="{self.name}" on the struct',
+            )
+        return ConnPolicy.from_bag(bag)
+
+
+def _register_conn_policy() -> TypeInfo:
+    hints = typing.get_type_hints(ConnPolicy)
+    members = tuple((f.name, types.for_python(hints[f.name])) for f in _FIELD_ORDER)
+    return types.register(ConnPolicyType("ConnPolicy", ConnPolicy, "ConnPolicy", members=members))
+
+
+CONN_POLICY_TYPE: TypeInfo = _register_conn_policy()
 
 def legacy_policy(writer: Port | None) -> ConnPolicy:
     """The policy an RTT 1.x connection gets: a shared buffer sized by the writer, initialised."""

@@ -9,16 +9,19 @@ Calls coming from Python are checked here too: :func:`checked_caller` builds, on
 shape, a small function with the member's own parameter names that converts each argument to its
 declared type and then calls the target.  Python reports a wrong arity naming that function (whose
 qualified name is ``Component.member``); a wrong type raises a :class:`TypeMismatchError` that
-shows the expected signature.  An argument whose class is exactly the declared one and whose type
-has no range to check skips the conversion, which keeps a checked call close to a bare call.
+shows the expected signature.  An argument whose class is exactly the declared one (an ``int``
+within its integer type's range) skips the conversion, which keeps a checked call within 2x of a
+bare call.
 """
 
 from __future__ import annotations
 
+import builtins
 import difflib
 import inspect
 import keyword
 import threading
+import types as types_
 import typing
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -26,7 +29,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
 
 from deployer.errors import ConfigError, DuplicateNameError, NameNotFoundError, TypeMismatchError
 from deployer.interface.properties import BagType
-from deployer.interface.types import BoolType, FloatType, StringType, StructType, TypeInfo, types
+from deployer.interface.types import BoolType, FloatType, IntType, StringType, StructType, TypeInfo, types
 
 if TYPE_CHECKING:
     from deployer.interface.task_context import TaskContext
@@ -288,39 +291,42 @@ def read_signature(fn: Callable[..., Any], what: str, *, skip_self: bool) -> Sig
 
 # ---------------------------------------------------------------------------------------------
 # Checked callers
+#
+# A caller is a real function with the member's own parameter names, generated once per shape
+# (as ``dataclasses`` does) because only a real function is both cheap to call and reports a wrong
+# arity with the parameter names.  Its body is one test of every argument's exact class (and an
+# integer's range) followed by the call of the target; anything else goes to ``_slow``, which
+# converts every argument (an ``int`` for a ``double`` becomes a float) or raises the member's
+# TypeMismatchError.  The values it needs are globals of the function, read with the interpreter's
+# cheapest lookup: each caller gets its own small globals dict over the shared code object.
 
-_FACTORIES: dict[tuple[str, ...], Callable[..., Callable[..., Any]]] = {}
+_CODES: dict[tuple[tuple[str, str], ...], types_.CodeType] = {}
 
 
-def _factory(names: tuple[str, ...]) -> Callable[..., Callable[..., Any]]:
-    """``make(target, exact_0, convert_0, ...) -> caller`` for one parameter-name list.
+def _fast_test(kind: str, name: str, i: int) -> str:
+    """The fast-path condition of one argument; ``__class__`` is cheaper than ``type()`` here."""
+    if kind == "int":
+        return f"{name}.__class__ is int and _lo{i} <= {name} <= _hi{i}"
+    return f"{name}.__class__ is _t{i}"
 
-    Generated source (as ``dataclasses`` does) because only a real function with real parameters
-    is both fast to call and reports a wrong arity with the parameter names.
-    """
-    factory = _FACTORIES.get(names)
-    if factory is not None:
-        return factory
-    params = []
-    body = []
-    outer = ["_target"]
-    for i, name in enumerate(names):
-        outer += [f"_t{i}", f"_c{i}"]
-        params.append(name)
-        body.append(f"        if type({name}) is not _t{i}:\n            {name} = _c{i}({name})\n")
-    # defaults, if any, are set per caller through __defaults__
-    source = (
-        f"def make({', '.join(outer)}):\n"
-        f"    def call({', '.join(params)}):\n"
-        + "".join(body)
-        + f"        return _target({', '.join(params)})\n"
-        "    return call\n"
-    )
+
+def _caller_code(shape: tuple[tuple[str, str], ...]) -> types_.CodeType:
+    """The code of ``call(<names>)`` for ``shape`` = ((name, kind), ...), kinds 'exact' or 'int'."""
+    code = _CODES.get(shape)
+    if code is not None:
+        return code
+    names = ", ".join(name for name, _ in shape)
+    test = " and ".join(f"({_fast_test(kind, name, i)})" for i, (name, kind) in enumerate(shape))
+    source = f"def call({names}):\n"
+    if test:
+        source += f"    if {test}:\n        return _target({names})\n    return _slow({names})\n"
+    else:
+        source += "    return _target()\n"
     namespace: dict[str, Any] = {}
     exec(compile(source, f"<checked caller {names}>", "exec"), namespace)
-    factory = typing.cast("Callable[..., Callable[..., Any]]", namespace["make"])
-    _FACTORIES[names] = factory
-    return factory
+    code = typing.cast("types_.FunctionType", namespace["call"]).__code__
+    _CODES[shape] = code
+    return code
 
 
 def _python_names(parameters: Sequence[Parameter]) -> tuple[str, ...]:
@@ -353,28 +359,47 @@ def checked_caller(
     target: Callable[..., Any],
     signature_text: str,
 ) -> Callable[..., Any]:
-    """A function that converts each argument to its parameter's type and calls ``target``.
+    """A function that checks (or converts) each argument to its parameter's type and calls ``target``.
 
     The label (``Component.member``) is the function's qualified name, so Python's own arity
     error reads ``Hello.the_command() takes 1 positional argument but 2 were given``.
     """
     names = _python_names(parameters)
-    values: list[Any] = [target]
+    glob: dict[str, Any] = {"__builtins__": builtins, "_target": target}
+    shape: list[tuple[str, str]] = []
+    converters: list[Callable[[object], Any]] = []
     defaults: list[Any] = []
-    for name, param in zip(names, parameters, strict=True):
-        values += [exact_type(param.type_info), _converter(label, name, param.type_info, signature_text)]
+    for i, (name, param) in enumerate(zip(names, parameters, strict=True)):
+        info = param.type_info
+        if isinstance(info, IntType):
+            shape.append((name, "int"))
+            glob[f"_lo{i}"], glob[f"_hi{i}"] = info.lo, info.hi
+        else:
+            shape.append((name, "exact"))
+            glob[f"_t{i}"] = exact_type(info)
+        converters.append(_converter(label, name, info, signature_text))
         if param.default is not inspect.Parameter.empty:
             defaults.append(param.default)
         elif defaults:
             raise ConfigError(
                 f"{label.text}: parameter {name!r} without a default follows one with a default"
             )
-    call = _factory(names)(*values)
-    if defaults:
-        call.__defaults__ = tuple(defaults)
+    glob["_slow"] = _converting(target, tuple(converters))
+    call = types_.FunctionType(_caller_code(tuple(shape)), glob, "call", tuple(defaults) or None)
     label.caller = call
     label.set(label.text)
     return call
+
+
+def _converting(
+    target: Callable[..., Any], converters: tuple[Callable[[object], Any], ...]
+) -> Callable[..., Any]:
+    """The slow path of a checked caller: convert every argument, then call."""
+
+    def slow(*args: object) -> Any:
+        return target(*[conv(arg) for conv, arg in zip(converters, args, strict=True)])
+
+    return slow
 
 
 def _converter(label: Label, arg: str, info: TypeInfo, signature_text: str) -> Callable[[object], Any]:

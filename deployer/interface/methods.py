@@ -4,8 +4,11 @@ A :class:`Method` is a :class:`functools.partial` over a checked caller (see
 :func:`~deployer.interface.members.checked_caller`), so ``m(x)`` from Python costs one C-level
 hop plus the argument checks before the component's own function runs: no ``__call__`` frame of
 ours.  A method without arguments has nothing to check and calls the function directly.  For a
-hot loop, bind ``m.call`` once: the same checked function without the partial's hop (about a
-third cheaper).  Scripts and the console use :meth:`Method.invoke`, which always converts (so an
+hot loop, bind ``m.call`` once: the checked function itself, within 2x of a bare bound-method
+call, because CPython 3.11 calls an instance of a Python class (the partial) through a slow
+generic path.  Arguments of exactly the declared class (an ``int`` within the range of its
+integer type) go straight through; anything else is converted or refused with the member's
+signature.  Scripts and the console use :meth:`Method.invoke`, which always converts (so an
 ``int`` reaches a ``double`` parameter as a ``float``).
 
 The lifecycle operations of the 1.6 TaskContext (``isRunning``, ``start``, ...) are methods too,

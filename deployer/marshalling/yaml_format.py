@@ -22,204 +22,32 @@ which is what makes CPF -> YAML -> CPF lossless.
 
 Values are read as the type says, not as YAML guesses: ``{type: string, value: 1.10}`` is the
 text ``1.10``, and ``{type: boolean, value: 1}`` is true.  Errors name file:line:column.
+
+The reader (:mod:`deployer.marshalling.yaml_reader`) is imported on the first read, so that a
+run with CPF files only never imports pyyaml; the writer needs no YAML library.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
 from typing import Any
 
-import yaml
-from yaml.constructor import SafeConstructor
-from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
-
-from deployer.errors import ConfigError, SourceLocation, TypeMismatchError
-from deployer.interface.properties import BAG_TYPE, Property, PropertyBag, decompose
+from deployer.errors import ConfigError, SourceLocation
+from deployer.interface.properties import PropertyBag, decompose
 from deployer.interface.types import BoolType, FloatType, IntType, TypeInfo
 from deployer.marshalling.atomic import atomic_write_text
-from deployer.marshalling.reading import (
-    LOG,
-    SIMPLE_TYPES,
-    Problems,
-    describe,
-    gc_paused,
-    parse_value,
-    simple_type,
-)
-
-_Loader: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-_STR_TAG = "tag:yaml.org,2002:str"
-_TEXT_TYPES = ("string", "char")
-_ENTRY_KEYS = ("name", "type", "value", "description", "properties")
+from deployer.marshalling.reading import SIMPLE_TYPES, Problems
 
 HEADER = "# Orocos properties in YAML form (see docs/property-files.md)\n"
 
 
-def _location(path: str, node: Node) -> SourceLocation:
-    mark = node.start_mark
-    return SourceLocation(path, mark.line + 1, mark.column + 1)
-
-
-class _Reader:
-    __slots__ = ("constructor", "path", "problems")
-
-    def __init__(self, path: str, problems: Problems) -> None:
-        self.path = path
-        self.problems = problems
-        self.constructor = SafeConstructor()
-
-    def fail(self, message: str, node: Node, hint: str | None = None) -> ConfigError:
-        return ConfigError(message, location=_location(self.path, node), hint=hint)
-
-    def document(self, root: Node | None) -> PropertyBag:
-        bag = PropertyBag()
-        if root is None:
-            self.problems.report(
-                ConfigError(
-                    "empty property file; expected a mapping with a 'properties' list",
-                    location=SourceLocation(self.path, 1, 1),
-                    hint="start the file with 'properties:'",
-                )
-            )
-            return bag
-        entries: Node | None = None
-        if isinstance(root, MappingNode):
-            for key, value in root.value:
-                if isinstance(key, ScalarNode) and key.value == "properties":
-                    entries = value
-                else:
-                    LOG.warning("%s: unknown top-level key ignored", _location(self.path, key))
-        if entries is None:
-            self.problems.report(
-                self.fail(
-                    "expected a mapping with a 'properties' list at the top of the file",
-                    root,
-                    "start the file with 'properties:' followed by a list of entries",
-                )
-            )
-            return bag
-        self.fill(entries, bag)
-        return bag
-
-    def fill(self, entries: Node, bag: PropertyBag) -> None:
-        if isinstance(entries, ScalarNode) and entries.value in ("", "~", "null"):
-            return  # 'properties:' with nothing after it: an empty bag
-        if not isinstance(entries, SequenceNode):
-            self.problems.report(self.fail("expected a list of entries under 'properties'", entries))
-            return
-        found: list[Property[Any]] = []
-        for entry in entries.value:
-            try:
-                prop = self.entry(entry)
-            except ConfigError as exc:
-                self.problems.report(exc)
-                continue
-            if prop is not None:
-                found.append(prop)
-        bag.extend(found)
-
-    def entry(self, node: Node) -> Property[Any] | None:
-        if not isinstance(node, MappingNode):
-            raise self.fail(
-                "expected an entry mapping such as {name: x, type: double, value: 1.0}",
-                node,
-            )
-        fields: dict[str, Node] = {}
-        for key, value in node.value:
-            word = key.value if isinstance(key, ScalarNode) else None
-            if word not in _ENTRY_KEYS:
-                LOG.warning("%s: unknown key %r in entry ignored", _location(self.path, key), word)
-                continue
-            assert isinstance(word, str)
-            if word in fields:
-                raise self.fail(f"duplicate key {word!r} in entry", key, "keep one of the two")
-            fields[word] = value
-        name = self.text(fields.get("name"), "name")
-        description = self.text(fields.get("description"), "description")
-        type_node = fields.get("type")
-        type_string = self.text(type_node, "type") if type_node is not None else None
-        location = _location(self.path, node)
-        members = fields.get("properties")
-        if members is not None:
-            if "value" in fields:
-                raise self.fail(f"{describe(name)} has both 'value' and 'properties'", node, "keep one")
-            bag = PropertyBag(type_string or "PropertyBag")
-            self.fill(members, bag)
-            return Property.trusted(name, bag, BAG_TYPE, description, location)
-        value_node = fields.get("value")
-        if value_node is None:
-            raise self.fail(
-                f"{describe(name)} has no 'value' (nor 'properties' for a struct)",
-                node,
-                "add 'value: ...'",
-            )
-        if not isinstance(value_node, ScalarNode):
-            raise self.fail(
-                f"{describe(name)}: expected a single value",
-                value_node,
-                "write lists and structs as an entry with 'properties'",
-            )
-        type_location = _location(self.path, type_node) if type_node is not None else location
-        info, value = self.value(type_string, type_location, value_node, name)
-        return Property.trusted(name, value, info, description, location)
-
-    def text(self, node: Node | None, key: str) -> str:
-        if node is None:
-            return ""
-        if not isinstance(node, ScalarNode):
-            raise self.fail(f"expected text for {key!r}", node)
-        return str(node.value)
-
-    def value(
-        self, type_string: str | None, type_location: SourceLocation, node: ScalarNode, name: str
-    ) -> tuple[TypeInfo, Any]:
-        location = _location(self.path, node)
-        raw = str(node.value)
-        if type_string is None:
-            type_string = self.infer(node)
-        info = simple_type(type_string, name, type_location)
-        if type_string in _TEXT_TYPES or node.tag == _STR_TAG:
-            return parse_value(info, type_string, raw, name, location)
-        try:
-            return info, info.convert(self.constructor.construct_object(node))
-        except (TypeMismatchError, yaml.YAMLError, ValueError):
-            return parse_value(info, type_string, raw, name, location)
-
-    def infer(self, node: ScalarNode) -> str:
-        try:
-            value = self.constructor.construct_object(node)
-        except (yaml.YAMLError, ValueError):
-            return "string"
-        if isinstance(value, bool):
-            return "boolean"
-        if isinstance(value, int):
-            return "long" if -(2**31) <= value < 2**31 else "llong"
-        if isinstance(value, float):
-            return "double"
-        return "string"
-
-
 def read_yaml_string(text: str, path: str = "<string>", problems: Problems | None = None) -> PropertyBag:
-    with gc_paused():
-        return _read_yaml(text, path, problems or Problems())
+    from deployer.marshalling import yaml_reader  # pyyaml is imported on the first YAML read only
 
-
-def _read_yaml(text: str, path: str, problems: Problems) -> PropertyBag:
-    try:
-        root = yaml.compose(text, Loader=_Loader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        location = SourceLocation(path, mark.line + 1, mark.column + 1) if mark else SourceLocation(path)
-        raise ConfigError(
-            f"malformed YAML: {exc.problem or exc.context}",
-            location=location,
-            hint="fix the YAML syntax; see docs/property-files.md for the layout",
-        ) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"malformed YAML: {exc}", location=SourceLocation(path)) from None
-    return _Reader(path, problems).document(root)
+    return yaml_reader.read_yaml_string(text, path, problems)
 
 
 def read_yaml(path: str | os.PathLike[str], problems: Problems | None = None) -> PropertyBag:
@@ -246,7 +74,14 @@ _RESERVED = frozenset(
     for base in ("yes", "no", "true", "false", "on", "off", "null", "y", "n")
     for word in (base, base.capitalize(), base.upper())
 )
-_NEEDS_ESCAPE = re.compile('["\\\\]|[^\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]')
+
+
+@functools.cache
+def _needs_escape() -> re.Pattern[str]:
+    """Compiled on first use: its Unicode classes take ~2 ms, a cost only YAML writers pay."""
+    return re.compile('["\\\\]|[^\x20-\x7e\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]')
+
+
 _SHORT_ESCAPES = {'"': '\\"', "\\": "\\\\", "\0": "\\0", "\t": "\\t", "\n": "\\n", "\r": "\\r"}
 
 
@@ -267,7 +102,7 @@ def scalar(text: str) -> str:
     """``text`` as a YAML scalar that reads back as exactly this string in flow or block context."""
     if _PLAIN.fullmatch(text) is not None and text not in _RESERVED:
         return text
-    return '"' + _NEEDS_ESCAPE.sub(_escape_char, text) + '"'
+    return '"' + _needs_escape().sub(_escape_char, text) + '"'
 
 
 def _float_text(value: float) -> str:

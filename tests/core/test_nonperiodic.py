@@ -116,3 +116,13 @@ def test_fatal_in_update_hook_stops_the_thread() -> None:
     act._before_start()  # joins the thread, which ends after that step
     assert not act.is_running() and task.state is TaskState.FatalError
     assert task.calls == ["start", "update"]
+
+
+def test_thread_alive_tells_a_supervisor_whether_the_thread_runs() -> None:
+    task = Recorder("t")
+    act = NonPeriodicActivity(engine=task.engine)
+    assert act.thread_alive() is None  # not started: no thread yet
+    assert task.start()
+    assert act.thread_alive() is True
+    assert task.stop()
+    assert not act.thread_alive()  # joined (or dropped) on stop

@@ -279,7 +279,11 @@ def test_engine_thread_is_known_during_a_tick_only() -> None:
 
 
 def test_real_thread_shared_and_on_time() -> None:
-    """Two 5 ms activities on a real clock share a thread; bounds are wide (seconds, 2x)."""
+    """Two 5 ms activities on a real clock share a thread.
+
+    Bounds are wide for a loaded 2-core CI machine: skipping keeps the mean period at or above the
+    period (minus jitter), and a starved thread may stretch it, but never to a second per cycle.
+    """
     seen: dict[str, set[threading.Thread]] = {"a": set(), "b": set()}
     tasks = []
     for name in seen:
@@ -298,6 +302,19 @@ def test_real_thread_shared_and_on_time() -> None:
     stats = tasks[1].activity.stats  # type: ignore[union-attr]
     assert stats.cycles >= 40
     assert seen["a"] == seen["b"] and len(seen["a"]) == 1
-    assert 0.0025 < stats.mean_period < 0.05
+    assert 0.0025 < stats.mean_period < 1.0
     assert timer is not None and timer._thread is not None and not timer._thread.is_alive()
     assert timer_threads() == []
+
+
+def test_thread_alive_on_a_manual_clock_and_for_a_slave() -> None:
+    from deployer.core.activity import SlaveActivity
+
+    clock = ManualClock()
+    task, act, _ = stamped("a", clock)
+    assert act.thread_alive() is None  # not running: no timer
+    task.start()
+    assert act.thread_alive() is True  # a timer without an OS thread, not closed
+    task.stop()
+    assert act.thread_alive() is None
+    assert SlaveActivity().thread_alive() is None

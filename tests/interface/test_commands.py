@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import threading
 
 import pytest
@@ -89,7 +90,8 @@ def test_a_raising_command_is_not_valid_and_logged(caplog):
     m = Mover()
     act = running(m)
     d = m.commands().get("explode")()
-    act.execute()
+    with caplog.at_level(logging.ERROR, logger="rtt"):
+        act.execute()
     assert d.status is S.NotValid and isinstance(d.error, RuntimeError)
     assert "mover.explode raised" in caplog.text
     assert m.is_running()  # the component carries on

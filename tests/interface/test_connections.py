@@ -16,6 +16,7 @@ from deployer.interface import (
     Connection,
     ConnPolicy,
     DataPort,
+    Method,
     ReadBufferPort,
     ReadDataPort,
     WriteBufferPort,
@@ -174,3 +175,23 @@ def test_an_explicit_buffer_between_1x_ports_is_shared_by_its_readers():
     writer.Push(1)
     writer.Push(2)
     assert [first.Pop(), second.Pop(), first.Pop()] == [(True, 1), (True, 2), (False, None)]
+
+
+def test_conn_policy_is_a_registered_struct_type_members_can_take():
+    info = types.by_name("ConnPolicy")
+    policy = ConnPolicy.circular_buffer(8, init=True)
+    assert types.for_value(policy) is info and info.is_struct
+    assert info.from_bag(info.to_bag(policy)) == policy
+    taken: list[ConnPolicy] = []
+
+    def use(policy: ConnPolicy) -> None:
+        taken.append(policy)
+
+    m = Method("use", use)
+    assert m.signature_text() == "void use( ConnPolicy policy )"
+    m.invoke([PropertyBag("ConnPolicy", [Property("type", 1), Property("size", 4)])])
+    assert taken == [ConnPolicy.buffer(4)]
+    with pytest.raises(ConfigError, match="ConnPolicy has no field 'sise'"):
+        m.invoke([PropertyBag("ConnPolicy", [Property("sise", 4)])])
+    with pytest.raises(TypeMismatchError, match="argument 'policy': expected a value of type ConnPolicy"):
+        m("BUFFER")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import threading
 
 import pytest
@@ -106,8 +107,9 @@ def test_a_raising_callback_is_logged_and_the_others_still_run(caplog):
     s.turn.connect(lambda d: seen.append("sync"))
     s.turn.connect(bad, b)
     s.turn.connect(lambda d: seen.append("async"), b)
-    s.turn(True)  # the emitter is not affected
-    act.execute()
+    with caplog.at_level(logging.ERROR, logger="rtt"):
+        s.turn(True)  # the emitter is not affected
+        act.execute()
     assert seen == ["sync", "async"]
     failures = [r for r in caplog.records if r.exc_info and "broken subscriber" in str(r.exc_info[1])]
     assert len(failures) == 2

@@ -9,6 +9,7 @@ import pytest
 from deployer.errors import ConfigError, TypeMismatchError
 from deployer.interface import Method, TaskContext, method
 from deployer.interface.members import Argument
+from deployer.interface.types import Short
 
 
 class Calculator(TaskContext):
@@ -129,3 +130,22 @@ def test_an_override_without_decorator_stays_a_method():
     n = Named("n")
     assert n.methods().get("get_name")() == "overridden"
     assert n.methods().get("get_name").description == "Read out the name of the system."
+
+
+class Ranged(TaskContext):
+    @method("Take a short and a double.")
+    def take(self, s: Short, x: float) -> float:
+        return s + x
+
+
+def test_the_python_fast_path_still_checks_ranges_and_converts():
+    call = Ranged("r").methods().get("take").call
+    assert call(3, 0.5) == 3.5
+    result = call(3, 2)  # an int for a double goes through the converting path
+    assert result == 5.0 and type(result) is float
+    with pytest.raises(TypeMismatchError, match=r"r\.take: argument 's': 40000 is out of range for short"):
+        call(40000, 0.5)
+    with pytest.raises(TypeMismatchError, match=r"r\.take: argument 's': expected a value of type short"):
+        call(True, 0.5)  # a bool is not an integer here
+    with pytest.raises(TypeMismatchError, match=r"argument 'x': expected a value of type double, got str"):
+        call(1, "0.5")

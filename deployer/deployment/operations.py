@@ -240,8 +240,8 @@ def install_orocos_names(cls: type) -> None:
 
 
 def console_methods(owner: TaskContext) -> list[Method]:
-    """The table as console/script members of ``owner``; operations whose types are unknown to the
-    type registry (``connect`` needs a registered ConnPolicy type) are left out."""
+    """The table as console/script members of ``owner``; an operation whose argument types the
+    type registry does not know is left out rather than offered with untyped arguments."""
     result = []
     for op in DEPLOYER_OPERATIONS:
         infos = [types.find(a.type_name) for a in op.args]

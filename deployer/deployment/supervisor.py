@@ -319,7 +319,7 @@ class Supervisor:
             if not act.is_running():
                 problems.append(f"{task.name} is {state.name} but its activity is not running")
                 continue
-            if _thread_alive(act) is False:
+            if act.thread_alive() is False:
                 problems.append(f"the engine thread of {task.name} has died")
                 continue
             if not isinstance(act, PeriodicActivity):
@@ -366,17 +366,3 @@ class Supervisor:
         if not parts:
             return f"{head}: no failures, no restarts, no overruns"
         return f"{head}: " + "; ".join(parts)
-
-
-def _thread_alive(activity: object) -> bool | None:
-    """Whether the OS thread stepping an activity is alive; None when it has no thread of its own.
-
-    Periodic activities run on a (shared) timer thread, non-periodic ones on their own thread.
-    """
-    timer = getattr(activity, "timer_thread", None)
-    if timer is not None:
-        thread = getattr(timer, "_thread", None)
-        alive = bool(timer.is_alive())
-        return alive and thread.is_alive() if isinstance(thread, threading.Thread) else alive
-    thread = getattr(activity, "thread", None) or getattr(activity, "_thread", None)
-    return thread.is_alive() if isinstance(thread, threading.Thread) else None

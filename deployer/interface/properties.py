@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from operator import attrgetter
 from typing import Any, ClassVar, Generic, TypeVar, cast
 
 from deployer.errors import ConfigError, NameNotFoundError, SourceLocation, TypeMismatchError
@@ -78,6 +79,7 @@ class Property(Generic[T]):
 
         ``source`` may be a ``(path, line)`` pair, made a SourceLocation only when first asked
         for: most properties read from a file are never blamed for anything.
+        (``cpf_scanner`` inlines this for doubles: a new slot must be set there too.)
         """
         prop: Property[Any] = cls.__new__(cls)
         prop._name = name
@@ -379,6 +381,9 @@ def _run(
     return True
 
 
+_NAME = attrgetter("_name")
+
+
 def _label(prefix: str, name: str) -> str:
     return prefix + (name or "<unnamed>")
 
@@ -404,6 +409,25 @@ class _Occurrences:
         return same[k] if same is not None and len(same) > k else None
 
 
+def _partners(bag: PropertyBag, other: PropertyBag) -> list[Property[Any] | None]:
+    """For each property of ``bag``, the same-named one of ``other`` it pairs with, or None.
+
+    Occurrences need counting only if ``bag`` repeats a name; most bags do not, and then one
+    lookup per name, made in C, is all it takes.
+    """
+    if len(bag._index) == len(bag._items):
+        return list(map(other._index.get, map(_NAME, bag._items)))
+    found = _Occurrences(other)
+    seen: dict[str, int] = {}
+    partners: list[Property[Any] | None] = []
+    for prop in bag._items:
+        name = prop._name
+        k = seen.get(name, 0)
+        seen[name] = k + 1
+        partners.append(found.nth(name, k))
+    return partners
+
+
 def _plan_refresh(
     target: PropertyBag,
     source: PropertyBag,
@@ -412,23 +436,12 @@ def _plan_refresh(
     prefix: str,
     where: SourceLocation | None,
 ) -> None:
-    found = _Occurrences(source)
-    index = source._index
-    # Occurrences need counting only if the target repeats a name; most bags do not.
-    seen: dict[str, int] | None = None if len(target._index) == len(target._items) else {}
     assigns = plan.assigns
-    for tgt in target._items:
-        name = tgt._name
-        if seen is None:
-            src = index.get(name)
-        else:
-            k = seen.get(name, 0)
-            seen[name] = k + 1
-            src = found.nth(name, k)
+    for tgt, src in zip(target._items, _partners(target, source), strict=True):
         if src is None:
             if strict:
                 raise NameNotFoundError(
-                    f"property {_label(prefix, name)!r} is missing",
+                    f"property {_label(prefix, tgt._name)!r} is missing",
                     location=where,
                     hint="add the entry, or use a non-strict read (updateProperties) that skips missing ones",
                 )
@@ -447,18 +460,12 @@ def _plan_update(target: PropertyBag, source: PropertyBag, plan: _Plan, prefix: 
             plan.refills.append((target, source.type, [take(p) for p in source._items]))
             return
         plan.retypes.append((target, source.type))
-    found = _Occurrences(target)
-    index = target._index
-    seen: dict[str, int] | None = None if len(source._index) == len(source._items) else {}
+    if not target._items:  # nothing to pair with (loading into a fresh bag): every entry is new
+        if source._items:
+            plan.added_to(target).extend(source._items if take is _same else map(take, source._items))
+        return
     added: list[Property[Any]] | None = None
-    for src in source._items:
-        name = src._name
-        if seen is None:
-            tgt = index.get(name)
-        else:
-            k = seen.get(name, 0)
-            seen[name] = k + 1
-            tgt = found.nth(name, k)
+    for src, tgt in zip(source._items, _partners(source, target), strict=True):
         if tgt is None:
             if added is None:
                 added = plan.added_to(target)

@@ -14,6 +14,7 @@ they read.
 from __future__ import annotations
 
 import re
+from collections.abc import Iterable
 from itertools import accumulate
 from operator import itemgetter, methodcaller
 from typing import Any
@@ -23,9 +24,10 @@ from deployer.interface.properties import BAG_TYPE, Property, PropertyBag
 from deployer.marshalling.reading import SIMPLE_TYPES, simple_property
 
 _INVALID = "\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff"
-_ATTR = f'[^"<&\t\n\r{_INVALID}]*'
-_TEXT = f"[^<&\r{_INVALID}]*"
-_COMMENT = f"<!--(?:[^-\r{_INVALID}]|-(?!-))*-->"
+# (``*+`` and ``++`` below are possessive repeats: the engine keeps no backtracking state)
+_ATTR = f'[^"<&\t\n\r{_INVALID}]'
+_TEXT = f"[^<&\r{_INVALID}]*+"
+_COMMENT = f"<!--(?:[^-\r{_INVALID}]|-(?!-))*+-->"
 
 _HEAD = re.compile(
     "\ufeff?"
@@ -38,18 +40,30 @@ _HEAD = re.compile(
 )
 # Each token is one element and the white space after it.  ``findall`` returns, per token, the
 # groups below; which alternative matched is told by a group that is never empty when it did
-# (hence ``+`` for the type attributes: an empty type goes to the lxml reader).
-_TOKEN = re.compile(
-    "((?:"
-    f'<simple(?: name="({_ATTR})")? type="({_ATTR}+)">'
-    f"(?:<description>({_TEXT})</description>)?<value>({_TEXT})</value></simple>"
-    f'|<struct(?: name="({_ATTR})")? type="({_ATTR}+)">'
-    f"|(<description>)({_TEXT})</description>"
-    "|(</struct>)"
-    "|(</properties>)"
-    f"|{_COMMENT}"
-    ")[ \t\n]*)"
-)
+# (hence ``++`` for the type attributes: an empty type goes to the lxml reader).  Every group
+# costs each token a tuple slot, so there are as few as the layout needs: ``</properties>`` and
+# what may follow it are checked apart (``_TAIL``), and a comment is told by having no group.
+
+
+def _token(after: str) -> re.Pattern[str]:
+    return re.compile(
+        "(<(?:"
+        f'simple(?: name="({_ATTR}*+)")? type="({_ATTR}++)">'
+        f"(?:<description>({_TEXT})</description>)?<value>({_TEXT})</value></simple>"
+        f'|struct(?: name="({_ATTR}*+)")? type="({_ATTR}++)">'
+        f"|(d)escription>({_TEXT})</description>"
+        "|(/)struct>"
+        f"|{_COMMENT[1:]}"
+        f"){after})"
+    )
+
+
+_TOKEN = _token("[ \t\n]*+")
+# The canonical layout proper, one element per line: then each token's line is the previous
+# one's plus one, with no counting at all.
+_LINE = _token("[ \t]*+\n[ \t]*+")
+_END = "</properties>"
+_TAIL = re.compile(f"(?:[ \t\n]+|{_COMMENT})*")
 
 
 class _NotCanonicalError(Exception):
@@ -85,39 +99,56 @@ def scan_bytes(data: bytes, path: str, encoding: str | None = None) -> PropertyB
         return None
 
 
+def _covers(tokens: list[Any], length: int) -> bool:
+    return sum(map(len, map(itemgetter(0), tokens))) == length
+
+
 def _scan(text: str, pos: int, path: str) -> PropertyBag:
-    tokens = _TOKEN.findall(text, pos)
-    wholes = list(map(itemgetter(0), tokens))
-    if sum(map(len, wholes)) != len(text) - pos:
-        raise _NotCanonicalError  # something between or after the tokens is not one of them
+    end = text.rfind(_END)
+    if end < 0 or _TAIL.fullmatch(text, end + len(_END)) is None:
+        raise _NotCanonicalError  # only comments may follow </properties>
     line = 1 + text.count("\n", 0, pos)
-    # the line each token starts on, counted without a Python-level step per token
-    starts = accumulate(map(methodcaller("count", "\n"), wholes), initial=line)
+    tokens = _LINE.findall(text, pos, end)
+    starts: Iterable[int]
+    # Each token holds at least one line break: if the span holds no more, each holds one.
+    if _covers(tokens, end - pos) and text.count("\n", pos, end) == len(tokens):
+        starts = range(line, line + len(tokens))
+    else:
+        tokens = _TOKEN.findall(text, pos, end)
+        if not _covers(tokens, end - pos):
+            raise _NotCanonicalError  # something between the tokens is not one of them
+        # the line each token starts on, counted without a Python-level step per token
+        starts = accumulate(map(methodcaller("count", "\n"), map(itemgetter(0), tokens)), initial=line)
     levels = [_Level("", "PropertyBag", line)]
     top = levels[0]
-    add = top.items.append
-    trusted = Property.trusted
+    items = top.items
+    add = items.append
+    new = object.__new__
     double = SIMPLE_TYPES["double"]
-    ended = False
+    to_double = double.convert
+    ascii_file = text.isascii()
     for token, here in zip(tokens, starts, strict=False):  # starts has one more: the end
-        whole, name, type_string, description, value, struct_name, struct_type, opening, inner, close, end = (
-            token
-        )
-        if ended:
-            if not whole.startswith("<!--"):
-                raise _NotCanonicalError  # only comments may follow </properties>
-        elif type_string:
-            if "]]>" in description:
+        _, name, type_string, description, value, struct_name, struct_type, opening, inner, close = token
+        if type_string:
+            if description and "]]>" in description:
                 raise _NotCanonicalError
-            if type_string == "double" and "_" not in value and value.isascii():
-                # Most large files are mostly doubles: read them here, every other type (and every
-                # text float() refuses) through the one general path.
+            if type_string == "double" and "_" not in value and (ascii_file or value.isascii()):
+                # Most large files are mostly doubles: they are read here, built as
+                # Property.trusted builds them (inlined: this loop is the reader's hot path);
+                # every other type, and every text float() refuses, takes the general path.
                 try:
                     number = float(value)
                 except ValueError:
                     pass
                 else:
-                    add(trusted(name, number, double, description, (path, here)))
+                    prop = new(Property)
+                    prop._name = name
+                    prop._type_info = double
+                    prop._convert = to_double
+                    prop._value = number
+                    prop.description = description
+                    prop._source = (path, here)
+                    add(prop)
                     continue
             if "]]>" in value:
                 raise _NotCanonicalError
@@ -134,17 +165,14 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
             add = top.items.append
             bag = PropertyBag(done.type)
             bag.extend(done.items)
-            add(trusted(done.name, bag, BAG_TYPE, done.description, SourceLocation(path, done.line)))
+            add(Property.trusted(done.name, bag, BAG_TYPE, done.description, SourceLocation(path, done.line)))
         elif opening:
             if "]]>" in inner:
                 raise _NotCanonicalError
             top.description = inner
-        elif end:
-            if len(levels) != 1:
-                raise _NotCanonicalError
-            ended = True
-    if not ended:
+        # else a comment
+    if len(levels) != 1:
         raise _NotCanonicalError
     root = PropertyBag()
-    root.extend(top.items)
+    root.extend(items)
     return root

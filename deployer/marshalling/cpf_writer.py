@@ -93,15 +93,21 @@ class _Writer:
         simple = f"{indent}<simple"
         named = f'{indent}<simple name="'
         special = _SPECIAL.search
+        last: TypeInfo | None = None  # bags mostly run of one type: look its layout up once a run
+        named_tail = named_described = unnamed_tail = unnamed_described = ""
+        formatter: Callable[[Any], str] = str
+        escaped = True
         for prop in bag:
             info = prop._type_info
-            layout = layouts.get(info)
-            if layout is None:
-                if info.is_composite:
-                    self.struct(prop, indent)
-                    continue
-                layout = layouts[info] = _layout(info)
-            named_tail, named_described, unnamed_tail, unnamed_described, formatter, escaped = layout
+            if info is not last:
+                layout = layouts.get(info)
+                if layout is None:
+                    if info.is_composite:
+                        self.struct(prop, indent)
+                        continue
+                    layout = layouts[info] = _layout(info)
+                named_tail, named_described, unnamed_tail, unnamed_described, formatter, escaped = layout
+                last = info
             name = prop._name
             text = formatter(prop._value)
             if escaped and special(text) is not None:

@@ -22,6 +22,7 @@ _STR_TAG = "tag:yaml.org,2002:str"
 _TEXT_TYPES = ("string", "char")
 _ENTRY_KEYS = ("name", "type", "value", "description", "properties")
 
+
 def _location(path: str, node: Node) -> SourceLocation:
     mark = node.start_mark
     return SourceLocation(path, mark.line + 1, mark.column + 1)
@@ -185,5 +186,3 @@ def _read_yaml(text: str, path: str, problems: Problems) -> PropertyBag:
     except yaml.YAMLError as exc:
         raise ConfigError(f"malformed YAML: {exc}", location=SourceLocation(path)) from None
     return _Reader(path, problems).document(root)
-
-

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -25,7 +26,7 @@ def simple(type_string: str, value: str, name: str = "p") -> str:
     return f'<simple name="{name}" type="{type_string}"><value>{value}</value></simple>'
 
 
-def read_both(text: str) -> list[object]:
+def read_both(text: str) -> list[Any]:
     """Read with the fast scanner and with lxml; they must agree on everything."""
     fast = read_cpf_string(text, "t.cpf")
     slow = read_with_lxml(text.encode(), "t.cpf")
@@ -197,6 +198,11 @@ class TestErrors:
             "t.cpf:4: property 'p' has unknown type 'quaternion'; expected one of boolean, char, octet, "
             "double, float, short, long, ushort, ulong, llong, ullong, string"
         )
+
+    def test_empty_type_is_an_unknown_type_not_a_silent_drop(self) -> None:
+        text = cpf('<simple name="p" type=""><value>1</value></simple>')
+        assert scan_bytes(text.encode(), "t.cpf") is None  # only the full reader reports it
+        assert first_line(text).startswith("t.cpf:4: property 'p' has unknown type ''; expected one of boolean")
 
     def test_missing_type(self) -> None:
         assert first_line(cpf('<simple name="p"><value>1</value></simple>')).startswith(

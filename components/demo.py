@@ -15,19 +15,27 @@ import math
 from deployer import InputPort, OutputPort, Property, TaskContext, method
 
 
-def _sample_time(component: TaskContext) -> float | None:
-    period = component.get_period()
-    if period > 0:
-        return period
-    component.log.error(
-        "%s needs a periodic activity: its period is the sample time of its difference equation "
-        "(give it a PeriodicActivity, or a SlaveActivity with a Period)",
-        component.name,
-    )
-    return None
+class _Sampled(TaskContext):
+    """What Plant and Controller share: their activity's period is their sample time ``_dt``."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self._dt = 0.0
+
+    def start_hook(self) -> bool:
+        period = self.get_period()
+        if period > 0:
+            self._dt = period
+            return True
+        self.log.error(
+            "%s needs a periodic activity: its period is the sample time of its difference equation "
+            "(give it a PeriodicActivity, or a SlaveActivity with a Period)",
+            self.name,
+        )
+        return False
 
 
-class Plant(TaskContext):
+class Plant(_Sampled):
     """A first-order system: Position follows StaticGain * Command with time constant TimeConstant."""
 
     TimeConstant = Property(0.5, "Time constant tau of the plant, in seconds (> 0).")
@@ -40,7 +48,6 @@ class Plant(TaskContext):
     def __init__(self, name: str = "Plant") -> None:
         super().__init__(name)
         self.position = 0.0
-        self._dt = 0.0
 
     def configure_hook(self) -> bool:
         if not self.TimeConstant > 0:
@@ -48,13 +55,6 @@ class Plant(TaskContext):
             return False
         self.position = self.InitialPosition
         self.Position.write(self.position)  # readers see the initial state before the first cycle
-        return True
-
-    def start_hook(self) -> bool:
-        dt = _sample_time(self)
-        if dt is None:
-            return False
-        self._dt = dt
         return True
 
     def update_hook(self) -> None:
@@ -66,7 +66,7 @@ class Plant(TaskContext):
         self.Position.write(self.position)
 
 
-class Controller(TaskContext):
+class Controller(_Sampled):
     """A PI controller: Command = Gain * e + IntegralGain * integral(e), e = Setpoint - Position."""
 
     Gain = Property(2.0, "Proportional gain.")
@@ -81,7 +81,6 @@ class Controller(TaskContext):
         super().__init__(name)
         self.integral = 0.0
         self.error_value = 0.0
-        self._dt = 0.0
 
     def configure_hook(self) -> bool:
         if self.CommandLimit < 0:
@@ -90,10 +89,8 @@ class Controller(TaskContext):
         return True
 
     def start_hook(self) -> bool:
-        dt = _sample_time(self)
-        if dt is None:
+        if not super().start_hook():
             return False
-        self._dt = dt
         self.integral = 0.0
         return True
 

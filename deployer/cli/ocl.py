@@ -20,8 +20,7 @@ import click
 
 from deployer import __version__
 from deployer.cli.deploy import check_files, run_files
-from deployer.cli.options import common_options, settings_of
-from deployer.cli.run import DEFAULT_SHUTDOWN_TIMEOUT
+from deployer.cli.options import common_options, serving_options, settings_of
 from deployer.core.logger import get_logger
 from deployer.errors import ConfigError
 
@@ -82,19 +81,9 @@ def ocl_command(command_class: type[click.Command]) -> click.Command:
         metavar="N",
         help="Refuse to start on a machine with fewer than N CPUs.",
     )
-    @click.option(
-        "--duration",
-        type=click.FloatRange(min=0, min_open=True),
-        metavar="SECONDS",
-        help="(not in OCL) Shut down by itself after this many seconds.",
-    )
-    @click.option(
-        "--shutdown-timeout",
-        type=click.FloatRange(min=0, min_open=True),
-        default=DEFAULT_SHUTDOWN_TIMEOUT,
-        show_default=True,
-        metavar="SECONDS",
-        help="(not in OCL) Bound for the ordered shutdown.",
+    @serving_options(
+        duration_help="(not in OCL) Shut down by itself after this many seconds.",
+        shutdown_timeout_help="(not in OCL) Bound for the ordered shutdown.",
     )
     @click.version_option(__version__, "--version", prog_name="rtt-deployer (deployer-gnulinux)")
     @click.argument("args", nargs=-1, metavar="[FILE.xml|FILE.cpf|DEPLOYER_NAME]...")

@@ -22,6 +22,7 @@ from deployer.core.logger import LogLevel, parse_level, setup_logging
 from deployer.service.journald import JournaldPriorityHandler, stderr_is_journal
 
 DEFAULT_DEPLOYER_NAME = "Deployer"
+DEFAULT_SHUTDOWN_TIMEOUT = 10.0
 F = TypeVar("F", bound=Callable[..., Any])
 
 
@@ -134,3 +135,26 @@ def common_options(func: F) -> F:
     for option in reversed(options):
         func = option(func)
     return func
+
+
+def serving_options(*, duration_help: str, shutdown_timeout_help: str) -> Callable[[F], F]:
+    """``--duration`` and ``--shutdown-timeout``, for the commands that deploy and then serve."""
+    duration = click.option(
+        "--duration",
+        type=click.FloatRange(min=0, min_open=True),
+        metavar="SECONDS",
+        help=duration_help,
+    )
+    shutdown_timeout = click.option(
+        "--shutdown-timeout",
+        type=click.FloatRange(min=0, min_open=True),
+        default=DEFAULT_SHUTDOWN_TIMEOUT,
+        show_default=True,
+        metavar="SECONDS",
+        help=shutdown_timeout_help,
+    )
+
+    def apply(func: F) -> F:
+        return duration(shutdown_timeout(func))
+
+    return apply

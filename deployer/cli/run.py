@@ -5,27 +5,15 @@ from __future__ import annotations
 import click
 
 from deployer.cli.deploy import run_files
-from deployer.cli.options import common_options, settings_of
-
-DEFAULT_SHUTDOWN_TIMEOUT = 10.0
+from deployer.cli.options import common_options, serving_options, settings_of
 
 
 @click.command("run")
 @common_options
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
-@click.option(
-    "--duration",
-    type=click.FloatRange(min=0, min_open=True),
-    metavar="SECONDS",
-    help="Shut down by itself after this many seconds (exit 0). Default: run until SIGINT/SIGTERM.",
-)
-@click.option(
-    "--shutdown-timeout",
-    type=click.FloatRange(min=0, min_open=True),
-    default=DEFAULT_SHUTDOWN_TIMEOUT,
-    show_default=True,
-    metavar="SECONDS",
-    help="Give up on an ordered shutdown after this long and exit 1 naming what hung.",
+@serving_options(
+    duration_help="Shut down by itself after this many seconds (exit 0). Default: run until SIGINT/SIGTERM.",
+    shutdown_timeout_help="Give up on an ordered shutdown after this long and exit 1 naming what hung.",
 )
 @click.pass_context
 def run_command(

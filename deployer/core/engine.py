@@ -25,7 +25,7 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable
 from enum import IntEnum
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, TypeVar, runtime_checkable
 
 from deployer.core.logger import get_logger
 from deployer.core.states import TaskState
@@ -71,6 +71,9 @@ class Processor(Protocol):
         ...
 
 
+PT = TypeVar("PT", bound=Processor)
+
+
 class ExecutionEngine:
     """Runs processors and task hooks; driven by exactly one activity at a time."""
 
@@ -99,11 +102,27 @@ class ExecutionEngine:
     # -- composition ---------------------------------------------------------------------
     def add_processor(self, processor: Processor) -> None:
         with self._lock:
-            procs = [*self._processors, processor]
-            procs.sort(key=lambda p: p.slot)
-            self._processors = tuple(procs)
+            self._insert(processor)
         if self.is_running():
             _guard(processor.on_engine_start, "on_engine_start", processor)
+
+    def processor_of(self, kind: type[PT], create: Callable[[], PT]) -> PT:
+        """The engine's processor of ``kind``, ``create()``-d and added on first use, so that the
+        tasks sharing an engine share one (one command queue, one event queue)."""
+        with self._lock:
+            for processor in self._processors:
+                if isinstance(processor, kind):
+                    return processor
+            made = create()
+            self._insert(made)
+        if self.is_running():
+            _guard(made.on_engine_start, "on_engine_start", made)
+        return made
+
+    def _insert(self, processor: Processor) -> None:
+        procs = [*self._processors, processor]
+        procs.sort(key=lambda p: p.slot)
+        self._processors = tuple(procs)
 
     def remove_processor(self, processor: Processor) -> bool:
         with self._lock:

@@ -99,7 +99,6 @@ class TaskCore:
         self.name = name
         self.log = get_logger(name)
         self._state = _S.Init
-        self._initial_state = initial_state
         self._warnings = 0
         self._errors = 0
         self._listeners: tuple[StateListener, ...] = ()

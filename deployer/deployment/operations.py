@@ -55,6 +55,8 @@ _FILE = Arg("File", "string", "The deployment file (XML/CPF).")
 _PERIOD = Arg("Period", "double", "The period of the activity in seconds (0: not periodic).")
 _PRIO = Arg("Priority", "int", "The priority of the activity.")
 _SCHED = Arg("SchedType", "int", "The scheduler: ORO_SCHED_RT (1) or ORO_SCHED_OTHER (0).")
+_ONE = Arg("One", "string", "The first component.")
+_TWO = Arg("Two", "string", "The second component.")
 
 #: The one table.  Order = the order the console lists them.
 DEPLOYER_OPERATIONS: tuple[DeployerOperation, ...] = (
@@ -123,8 +125,8 @@ DEPLOYER_OPERATIONS: tuple[DeployerOperation, ...] = (
         "connectPeers",
         "connect_peers",
         "Make two components peers of each other.",
-        Arg("One", "string", "The first component."),
-        Arg("Two", "string", "The second component."),
+        _ONE,
+        _TWO,
     ),
     _op(
         "addPeer",
@@ -137,8 +139,8 @@ DEPLOYER_OPERATIONS: tuple[DeployerOperation, ...] = (
         "connectPorts",
         "connect_ports",
         "Connect the same-named ports of two components.",
-        Arg("One", "string", "The first component."),
-        Arg("Two", "string", "The second component."),
+        _ONE,
+        _TWO,
     ),
     _op(
         "connect",

@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
 
 from deployer.errors import ConfigError
-from deployer.interface.members import Member, convert_value, exact_type, resolve_type
+from deployer.interface.members import Member, TypedMember, convert_value, resolve_type
 from deployer.interface.properties import Property
 from deployer.interface.types import TypeInfo
 
@@ -30,11 +30,11 @@ class ConstantError(ConfigError):
     """An assignment to a constant (from Python, a script or the console)."""
 
 
-class Attribute(Member, Generic[T]):
+class Attribute(TypedMember, Generic[T]):
     """A named, typed value: ``Attribute("max", 5)``; the type comes from the value or ``type_info``."""
 
     kind: ClassVar[str] = "attribute"
-    __slots__ = ("_convert", "_exact", "_info", "_key", "_store", "description", "name", "owner")
+    __slots__ = ("_key", "_store", "description", "name", "owner")
 
     def __init__(
         self,
@@ -49,20 +49,10 @@ class Attribute(Member, Generic[T]):
         self.description = description
         self.owner: TaskContext | None = None
         info = resolve_type(type_info, value, f"{self.kind} {name!r}")
-        self._info = info
-        self._exact = exact_type(info)
-        self._convert = info.convert
+        self._set_type(info)
         self._store: dict[str, Any] = store if store is not None else {}
         self._key = name if store is not None else "value"
         self._store[self._key] = convert_value(info, value, f"{self.kind} {name!r}")
-
-    @property
-    def type_info(self) -> TypeInfo:
-        return self._info
-
-    @property
-    def type_name(self) -> str:
-        return self._info.name
 
     def get(self) -> T:
         return self._store[self._key]  # type: ignore[no-any-return]

@@ -220,12 +220,7 @@ class CommandProcessor:
     @classmethod
     def of(cls, engine: ExecutionEngine) -> CommandProcessor:
         """The engine's command processor, added on first use (tasks sharing an engine share it)."""
-        for processor in engine.processors:
-            if isinstance(processor, cls):
-                return processor
-        processor = cls(engine)
-        engine.add_processor(processor)
-        return processor
+        return engine.processor_of(cls, lambda: cls(engine))
 
     def submit(self, dispatch: CommandDispatch) -> bool:
         """Queue ``dispatch`` (status Accepted) and wake the engine; False if refused (status unchanged)."""

@@ -93,7 +93,6 @@ class _ValueDeclaration(Declaration, Generic[T]):
         self.description = description
         self.type_spec = type_info
         self.info: TypeInfo | None = None
-        self.owner_name = ""
 
     def bind(self, owner: type, name: str) -> Declaration:
         what = f"{self.kind} {owner.__name__}.{name}"
@@ -101,7 +100,6 @@ class _ValueDeclaration(Declaration, Generic[T]):
         self.default = convert_value(info, self.default, what)
         self.info = info
         self.name = name
-        self.owner_name = owner.__name__
         return self
 
     def _initial(self) -> Any:

@@ -330,12 +330,8 @@ class EventProcessor:
 
     @classmethod
     def of(cls, engine: ExecutionEngine) -> EventProcessor:
-        for processor in engine.processors:
-            if isinstance(processor, cls):
-                return processor
-        processor = cls(engine)
-        engine.add_processor(processor)
-        return processor
+        """The engine's event processor, added on first use (tasks sharing an engine share it)."""
+        return engine.processor_of(cls, lambda: cls(engine))
 
     def _enqueue(self, handle: Handle) -> None:
         self._queue.append(handle)

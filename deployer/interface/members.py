@@ -105,6 +105,29 @@ class Member:
         """Called by the registry the member is added to; members needing their component override it."""
 
 
+class TypedMember(Member):
+    """A member holding values of one type (attributes, ports): the type and its fast-path check."""
+
+    __slots__ = ("_convert", "_exact", "_info")
+
+    _info: TypeInfo
+    _exact: type
+    _convert: Callable[[object], Any]
+
+    def _set_type(self, info: TypeInfo) -> None:
+        self._info = info
+        self._exact = exact_type(info)
+        self._convert = info.convert
+
+    @property
+    def type_info(self) -> TypeInfo:
+        return self._info
+
+    @property
+    def type_name(self) -> str:
+        return self._info.name
+
+
 M = TypeVar("M", bound=Member)
 
 

@@ -153,8 +153,4 @@ def _op_signature(python_name: str) -> Signature:
     return read_signature(fn, f"operation {python_name!r}", skip_self=True)
 
 
-def void_signature() -> Signature:
-    return Signature((), None)
-
-
 __all__ = ["VOID", "Method", "Operation", "lifecycle_operations", "signature_text"]

@@ -46,7 +46,7 @@ from deployer.interface.connections import (
     connect,
     connect_pair,
 )
-from deployer.interface.members import Argument, Member, Parameter, Signature, exact_type, type_for
+from deployer.interface.members import Argument, Parameter, Signature, TypedMember, type_for
 from deployer.interface.methods import Method
 from deployer.interface.types import TypeInfo, types
 
@@ -204,7 +204,7 @@ def port_type(spec: object, name: str | None) -> TypeInfo:
     return type_for(spec, what)
 
 
-class Port(Member):
+class Port(TypedMember):
     """Common part of every port: name, type, owner, connections.
 
     ``model`` is ``"data"`` or ``"buffer"`` for the 1.x ports (which join only connections of
@@ -221,9 +221,6 @@ class Port(Member):
     __slots__ = (
         "_cap",
         "_connections",
-        "_convert",
-        "_exact",
-        "_info",
         "_last",
         "_local",
         "_ops",
@@ -258,9 +255,7 @@ class Port(Member):
         self.description = description
         self.event = event
         self.owner: TaskContext | None = None
-        self._info = info
-        self._exact = exact_type(info)
-        self._convert = info.convert
+        self._set_type(info)
         self._connections: tuple[Connection, ...] = ()
         self._ops: tuple[Method, ...] | None = None
         self._settings: dict[str, Any] = {"event": event} if self.can_read else {}
@@ -280,14 +275,6 @@ class Port(Member):
         self._wakers: tuple[Callable[[], None], ...] = ()
 
     # -- introspection ---------------------------------------------------------------------
-    @property
-    def type_info(self) -> TypeInfo:
-        return self._info
-
-    @property
-    def type_name(self) -> str:
-        return self._info.name
-
     @property
     def full_name(self) -> str:
         return f"{self.owner.name}.{self.name}" if self.owner is not None else (self.name or "<unnamed port>")
@@ -647,10 +634,7 @@ class _BufferWriting(_BufferCommon):
     can_write: ClassVar[bool] = True
 
     def _init_writer(self, size: int, initial: Any) -> None:
-        if size < 1:
-            raise ConfigError(f"buffer port {self.name!r}: the buffer size must be at least 1, got {size}")
-        self.buffer_size = size
-        self._settings["size"] = size
+        self._take_size(size, repr(self.name))
         if initial is not _UNSET:
             self._local.sample = (self._checked(initial),)
             self._settings["initial"] = self._local.sample[0]
@@ -672,8 +656,11 @@ class _BufferWriting(_BufferCommon):
 
     def set_buffer_size(self, size: int) -> None:
         """The size of the buffer this port will create; no effect on an existing connection."""
+        self._take_size(size, self.full_name)
+
+    def _take_size(self, size: int, port: str) -> None:
         if size < 1:
-            raise ConfigError(f"buffer port {self.full_name}: the buffer size must be at least 1, got {size}")
+            raise ConfigError(f"buffer port {port}: the buffer size must be at least 1, got {size}")
         self.buffer_size = size
         self._settings["size"] = size
 
@@ -863,8 +850,7 @@ class InputPort(Port):
             else:
                 self._last = value
                 return NewData, value
-        last = self._last
-        return _NO_DATA if last is _UNSET else (OldData, last)
+        return self._read_nothing()
 
     def _read_many(self) -> tuple[FlowStatus, Any]:
         """The first connection, in connecting order, with a sample not read yet (as RTT 2.x)."""

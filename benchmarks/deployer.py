@@ -3,9 +3,16 @@
 Each deployment is generated as XML into a temp dir and run as a real service would be:
 ``python -m deployer.cli.main run FILE`` in a subprocess whose ``NOTIFY_SOCKET`` is a datagram
 socket bound here.  Start-up is measured from just before the process is spawned to the receipt of
-``READY=1``; tear-down from sending SIGTERM to the process's exit.  The baseline for start-up is a
-process that only imports ``deployer`` (interpreter + package start-up), so the difference is
-what the deployment itself costs.
+``READY=1``; tear-down from sending SIGTERM to the process's exit.  The baselines are the bare
+interpreter (``python -c pass``), then a process that only imports ``deployer`` and the layers the
+CLI needs, so each difference is what the next step costs.
+
+Bytecode: a pip-installed deployer has its ``.pyc`` files, but a development environment may set
+``PYTHONDONTWRITEBYTECODE=1``, so every start there compiles all of the deployer's sources (about
+80 ms more).  The main figures are an installed deployer's: the children run with bytecode caching
+on, into a private ``PYTHONPYCACHEPREFIX`` warmed by one run first (so the shared source tree gets no
+``.pyc`` files).  For information, start-up is also measured without the project's bytecode
+(everything else still cached), which is what each start in such a development environment costs.
 
 The component type is a trivial one defined in a ``.py`` file the XML Imports.  All components
 have the same period, so the core's rate groups step them from one shared timer thread (not one
@@ -15,7 +22,9 @@ about 38 ms for 1 component and 95 ms for 100 (0.6 ms per extra component).
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import shutil
 import signal
 import socket
 import statistics
@@ -23,6 +32,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from benchmarks._report import header, row
@@ -66,6 +76,35 @@ sys.exit(0 if dc.shutdown(10.0) else 1)
 
 _TIMEOUT = 120.0
 
+#: the project's packages: their bytecode is what the no-bytecode figures leave out
+PROJECT_PACKAGES = ("deployer", "components")
+_BYTECODE_VARIABLES = ("PYTHONDONTWRITEBYTECODE", "PYTHONPYCACHEPREFIX")
+
+Env = dict[str, str]
+
+
+def _cached_env(folder: Path) -> Env:
+    """Bytecode caching on, as for an installed deployer, into a prefix private to this run."""
+    env = {k: v for k, v in os.environ.items() if k not in _BYTECODE_VARIABLES}
+    env["PYTHONPYCACHEPREFIX"] = str(folder / "pycache")
+    return env
+
+
+def _without_project_bytecode(folder: Path, cached: Env) -> Env:
+    """A copy of the warmed prefix minus the project's (and the component file's) bytecode, read-only:
+    each start compiles those sources again, as with PYTHONDONTWRITEBYTECODE=1 in a source tree."""
+    warmed = Path(cached["PYTHONPYCACHEPREFIX"])
+    prefix = folder / "pycache-no-project"
+    shutil.copytree(warmed, prefix)
+    sources = [folder]
+    for name in PROJECT_PACKAGES:
+        spec = importlib.util.find_spec(name)
+        if spec is not None and spec.origin is not None:
+            sources.append(Path(spec.origin).resolve().parent)
+    for source in sources:
+        shutil.rmtree(prefix / source.resolve().relative_to(source.anchor), ignore_errors=True)
+    return dict(cached, PYTHONPYCACHEPREFIX=str(prefix), PYTHONDONTWRITEBYTECODE="1")
+
 
 def _write_deployment(folder: Path, count: int) -> Path:
     body = "".join(COMPONENT_XML.format(i=i) for i in range(count))
@@ -86,13 +125,24 @@ def _command(path: Path) -> list[str]:
     return [sys.executable, "-m", "deployer.cli.main", "run", str(path)]
 
 
-def _import_only(folder: Path, modules: str = "deployer") -> float:
+def _python(folder: Path, env: Env, code: str) -> float:
+    """Seconds for a process running ``python -c code``, from spawn to exit."""
     start = time.monotonic()
-    subprocess.run([sys.executable, "-c", f"import {modules}"], cwd=folder, check=True)
+    subprocess.run([sys.executable, "-c", code], cwd=folder, env=env, check=True)
     return time.monotonic() - start
 
 
-def _life(folder: Path, path: Path) -> tuple[float, float]:
+def _interleaved(probes: dict[str, Callable[[], float]], rounds: int) -> dict[str, float]:
+    """Median of each probe over rounds that run every probe once in turn, so that a busy spell on
+    the shared cores hits all of them alike instead of one figure."""
+    times: dict[str, list[float]] = {name: [] for name in probes}
+    for _ in range(rounds):
+        for name, probe in probes.items():
+            times[name].append(probe())
+    return {name: statistics.median(values) for name, values in times.items()}
+
+
+def _life(folder: Path, path: Path, base_env: Env) -> tuple[float, float]:
     """(spawn -> READY=1, SIGTERM -> exit) in seconds, for one run of the deployment."""
     sock_path = folder / f"notify-{os.getpid()}.sock"
     if sock_path.exists():
@@ -100,7 +150,7 @@ def _life(folder: Path, path: Path) -> tuple[float, float]:
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
     sock.bind(str(sock_path))
     sock.settimeout(_TIMEOUT)
-    env = dict(os.environ, NOTIFY_SOCKET=str(sock_path), ORO_LOGLEVEL="3")
+    env = dict(base_env, NOTIFY_SOCKET=str(sock_path), ORO_LOGLEVEL="3")
     try:
         start = time.monotonic()
         proc = subprocess.Popen(
@@ -136,26 +186,38 @@ def _life(folder: Path, path: Path) -> tuple[float, float]:
 def run(quick: bool = False) -> None:
     sizes = (1, 10, 100) if quick else (1, 10, 100, 1000)
     repeats = 1 if quick else 3
+    layer_imports = "import deployer.cli.main, deployer.deployment, deployer.service.runner"
     with tempfile.TemporaryDirectory(prefix="rtt-bench-") as tmp:
         folder = Path(tmp)
         (folder / "bench_ticks.py").write_text(COMPONENT)
         files = {n: _write_deployment(folder, n) for n in sizes}
-        _life(folder, files[1])  # warm the file system caches and the .pyc files
-        imports = statistics.median(_import_only(folder) for _ in range(repeats + 2))
-        layers = statistics.median(
-            _import_only(folder, "deployer.cli.main, deployer.deployment, deployer.service.runner")
-            for _ in range(repeats + 2)
-        )
-        starts: dict[int, float] = {}
+        cached = _cached_env(folder)
+        _life(folder, files[1], cached)  # warm the file system caches and write the .pyc files
+        compiling = _without_project_bytecode(folder, cached)
+        one: dict[str, Callable[[], float]] = {
+            "interpreter": lambda: _python(folder, cached, "pass"),
+            "imports": lambda: _python(folder, cached, "import deployer"),
+            "layers": lambda: _python(folder, cached, layer_imports),
+            "start": lambda: _life(folder, files[1], cached)[0],
+            "layers compiling": lambda: _python(folder, compiling, layer_imports),
+            "start compiling": lambda: _life(folder, files[1], compiling)[0],
+        }
+        t = _interleaved(one, repeats + 2)
+        interpreter, imports, layers = t["interpreter"], t["imports"], t["layers"]
+        layers_compiling, start_compiling = t["layers compiling"], t["start compiling"]
+        starts: dict[int, float] = {1: t["start"]}
         stops: dict[int, float] = {}
         for n in sizes:
-            lives = [_life(folder, files[n]) for _ in range(repeats)]
-            starts[n] = statistics.median(t for t, _ in lives)
-            stops[n] = statistics.median(t for _, t in lives)
+            lives = [_life(folder, files[n], cached) for _ in range(repeats)]
+            if n != 1:  # 1 was measured beside its baselines
+                starts[n] = statistics.median(up for up, _ in lives)
+            stops[n] = statistics.median(down for _, down in lives)
 
     ms = 1e3
     header("deployer: start-up (spawn -> READY=1) and tear-down (SIGTERM -> exit), periodic components")
-    row("process that only imports deployer", imports * ms, None, "ms", "", "")
+    print("   (children use cached bytecode, as an installed deployer does)")
+    row("interpreter start-up: python -c pass", interpreter * ms, None, "ms", "", "")
+    row("process that only imports deployer", imports * ms, interpreter * ms, "ms", "python -c pass")
     row(
         "process that imports the CLI, deployment, service",
         layers * ms,
@@ -198,6 +260,12 @@ def run(quick: bool = False) -> None:
     for n in sizes[1:]:
         row(f"tear-down, {n} components", stops[n] * ms, stops[1] * ms, "ms", "1 component", "")
     print("   (all components share one timer thread: same period, priority and scheduler)")
+
+    header("deployer: for information, without the project's bytecode (PYTHONDONTWRITEBYTECODE=1 tree)")
+    row(
+        "imports of the CLI, deployment, service", layers_compiling * ms, layers * ms, "ms", "cached bytecode"
+    )
+    row("start-up, 1 component", start_compiling * ms, starts[1] * ms, "ms", "cached bytecode")
 
 
 if __name__ == "__main__":

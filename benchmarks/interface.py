@@ -107,15 +107,21 @@ def _bare_slot(n: int) -> float:
     return _timed(loop, n)
 
 
-def _bare_method_slot(n: int) -> float:
-    s = _MethodSlot()
+def _write_read(write: Callable[[float], object], read: Callable[[], object], n: int) -> float:
+    """ns per write + read in one thread.  Ours and every baseline go through this one loop, each
+    with its bound methods looked up once, so the figures differ only by what the methods do."""
 
     def loop() -> None:
         for _ in range(n):
-            s.set(1.5)
-            s.get()
+            write(1.5)
+            read()
 
     return _timed(loop, n)
+
+
+def _bare_method_slot(n: int) -> float:
+    s = _MethodSlot()
+    return _write_read(s.set, s.get, n)
 
 
 class _MethodQueue:
@@ -135,24 +141,12 @@ class _MethodQueue:
 
 def _bare_method_deque(n: int) -> float:
     q = _MethodQueue()
-
-    def loop() -> None:
-        for _ in range(n):
-            q.push(1.5)
-            q.pop()
-
-    return _timed(loop, n)
+    return _write_read(q.push, q.pop, n)
 
 
 def _bare_deque(n: int) -> float:
     d: collections.deque[float] = collections.deque()
-
-    def loop() -> None:
-        for _ in range(n):
-            d.append(1.5)
-            d.popleft()
-
-    return _timed(loop, n)
+    return _write_read(d.append, d.popleft, n)
 
 
 # -- ours ---------------------------------------------------------------------------------------
@@ -161,62 +155,44 @@ def _bare_deque(n: int) -> float:
 def _data_port(n: int) -> float:
     w, r = DataPort(float, "w"), DataPort(float, "r")
     w.connect_to(r)
-
-    def loop() -> None:
-        for _ in range(n):
-            w.Set(1.5)
-            r.Get()
-
-    return _timed(loop, n)
+    return _write_read(w.set, r.get, n)
 
 
 def _rtt2_data(n: int) -> float:
     out, inp = OutputPort(float, "o"), InputPort(float, "i")
     connect(out, inp)
-
-    def loop() -> None:
-        for _ in range(n):
-            out.write(1.5)
-            inp.read()
-
-    return _timed(loop, n)
+    return _write_read(out.write, inp.read, n)
 
 
 def _buffer_port(n: int) -> float:
     w, r = BufferPort(float, "w", size=16), BufferPort(float, "r", size=16)
     w.connect_to(r)
-
-    def loop() -> None:
-        for _ in range(n):
-            w.Push(1.5)
-            r.Pop()
-
-    return _timed(loop, n)
+    return _write_read(w.push, r.pop, n)
 
 
 def _circular(n: int) -> float:
     out, inp = OutputPort(float, "o"), InputPort(float, "i")
     connect(out, inp, ConnPolicy.circular_buffer(16))
+    return _write_read(out.write, inp.read, n)
 
-    def loop() -> None:
+
+def _writer_thread(write: Callable[[float], object], n: int, start: threading.Barrier) -> threading.Thread:
+    """A started thread that writes n samples once every party has reached ``start``."""
+
+    def produce() -> None:
+        start.wait()
         for _ in range(n):
-            out.write(1.5)
-            inp.read()
+            write(1.5)
 
-    return _timed(loop, n)
+    t = threading.Thread(target=produce)
+    t.start()
+    return t
 
 
 def _two_threads(push: Callable[[float], object], pop: Callable[[], bool], n: int) -> float:
     """Wall ns per sample: a producer thread pushes n, the consumer (this thread) pops n."""
     start = threading.Barrier(2)
-
-    def produce() -> None:
-        start.wait()
-        for _ in range(n):
-            push(1.5)
-
-    t = threading.Thread(target=produce)
-    t.start()
+    t = _writer_thread(push, n, start)
     start.wait()
     t0 = time.perf_counter_ns()
     got = 0
@@ -231,7 +207,7 @@ def _two_threads(push: Callable[[float], object], pop: Callable[[], bool], n: in
 def _buffer_two_threads(n: int) -> float:
     w, r = BufferPort(float, "w", size=n), BufferPort(float, "r", size=n)
     w.connect_to(r)
-    return _two_threads(w.Push, lambda: r.Pop()[0], n)
+    return _two_threads(w.push, lambda: r.pop()[0], n)
 
 
 def _deque_two_threads(n: int) -> float:
@@ -243,19 +219,13 @@ def _concurrently(write: Callable[[float], object], read: Callable[[], object], 
     """Wall ns per operation: one thread writes n times while another reads n times."""
     start = threading.Barrier(3)
 
-    def writer() -> None:
-        start.wait()
-        for _ in range(n):
-            write(1.5)
-
     def reader() -> None:
         start.wait()
         for _ in range(n):
             read()
 
-    threads = [threading.Thread(target=writer), threading.Thread(target=reader)]
-    for t in threads:
-        t.start()
+    threads = [_writer_thread(write, n, start), threading.Thread(target=reader)]
+    threads[1].start()
     start.wait()
     t0 = time.perf_counter_ns()
     for t in threads:

@@ -110,17 +110,9 @@ def run(quick: bool = False) -> None:
         bag = _bag(n)
         yaml_text = yaml_to_string(bag)
         cpf_text = cpf_to_string(bag)
-        row(
-            f"YAML store n={n}",
-            _best(lambda: yaml_to_string(bag), 5),
-            _best(lambda: cpf_to_string(bag), 5),
-            "ms",
-            "CPF store",
+        yaml_vs_cpf: tuple[tuple[str, Callable[[], object], Callable[[], object], int], ...] = (
+            ("store", lambda: yaml_to_string(bag), lambda: cpf_to_string(bag), 5),
+            ("read", lambda: read_yaml_string(yaml_text), lambda: read_cpf_string(cpf_text), 3),
         )
-        row(
-            f"YAML read n={n}",
-            _best(lambda: read_yaml_string(yaml_text), 3),
-            _best(lambda: read_cpf_string(cpf_text), 3),
-            "ms",
-            "CPF read",
-        )
+        for what, yaml_op, cpf_op, repeats in yaml_vs_cpf:
+            row(f"YAML {what} n={n}", _best(yaml_op, repeats), _best(cpf_op, repeats), "ms", f"CPF {what}")

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from components.hello import HelloWorld, OCLHelloWorld
 from deployer.deployment import ComponentRegistry, DeploymentComponent
+from deployer.interface import BufferPort, OutputPort
 
 # The shape of OCL 2's helloworld.xml: two HelloWorlds, peers of each other, one BUFFER connection.
 OCL2_HELLO = """<?xml version="1.0" encoding="UTF-8"?>
@@ -51,7 +52,9 @@ def test_ocl_2s_helloworld_deployment_connects_the_results_to_the_buffer(tmp_pat
         assert dc.check([str(path)]) == []
         assert dc.kick_start(str(path)), [e.render() for e in dc.errors]
         hello, world = dc.get_component("Hello"), dc.get_component("World")
-        hello.ports().get("the_results").write("Hello World")
-        assert world.ports().get("the_buffer_port").Pop() == (True, "Hello World")
+        results, buffer = hello.ports().get("the_results"), world.ports().get("the_buffer_port")
+        assert isinstance(results, OutputPort) and isinstance(buffer, BufferPort)
+        results.write("Hello World")
+        assert buffer.pop() == (True, "Hello World")
     finally:
         dc.shutdown(timeout=5.0)

@@ -50,8 +50,8 @@ def _rig(
     reporter.ReportFile = str(tmp_path / "report.csv")
     for kind, value in entries:
         reporter.ReportData.add(BagEntry(kind, value))
-    for name, value in props.items():
-        setattr(reporter, name, value)
+    for name, setting in props.items():
+        setattr(reporter, name, setting)
     assert source.configure() and source.start()
     source.update()  # a first sample: the reporter fixes its columns from the data present at start
     return source, reporter, activity

@@ -112,11 +112,16 @@ def test_step_order_processors_then_owner_then_children() -> None:
     ]
 
 
-def test_raising_processor_keeps_its_place(caplog: pytest.LogCaptureFixture) -> None:
-    journal: list[str] = []
+def owner_with_processors(journal: list[str]) -> tuple[Recorder, SlaveActivity, dict[str, Proc]]:
+    """A stopped owner on a SlaveActivity whose engine has every kind of processor."""
     owner = Recorder("owner", journal=journal)
     act = SlaveActivity(engine=owner.engine)
-    procs = with_processors(owner.engine, journal)
+    return owner, act, with_processors(owner.engine, journal)
+
+
+def test_raising_processor_keeps_its_place(caplog: pytest.LogCaptureFixture) -> None:
+    journal: list[str] = []
+    owner, act, procs = owner_with_processors(journal)
     procs["states"].raise_in_step = True
     owner.start()
     journal.clear()
@@ -130,9 +135,7 @@ def test_raising_processor_keeps_its_place(caplog: pytest.LogCaptureFixture) -> 
 
 def test_processor_stopping_the_activity_ends_the_step() -> None:
     journal: list[str] = []
-    owner = Recorder("owner", journal=journal)
-    act = SlaveActivity(engine=owner.engine)
-    procs = with_processors(owner.engine, journal)
+    owner, act, procs = owner_with_processors(journal)
     procs["plugin"].stop_activity = True
     owner.start()
     journal.clear()
@@ -156,9 +159,7 @@ def test_processor_added_while_running_is_started_and_removed_is_stopped() -> No
 
 def test_fatal_error_calls_stop_hook_once_and_stops_the_activity() -> None:
     journal: list[str] = []
-    owner = Recorder("owner", journal=journal)
-    act = SlaveActivity(engine=owner.engine)
-    with_processors(owner.engine, journal)
+    owner, act, _ = owner_with_processors(journal)
     owner.start()
     owner.on_update = lambda t: t.fatal() and None
     journal.clear()

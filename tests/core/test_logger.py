@@ -5,7 +5,7 @@ from __future__ import annotations
 import io
 import logging
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
@@ -156,31 +156,31 @@ def test_console_at_warning_file_at_info(rtt_logger: logging.Logger, tmp_path: P
     assert LINE.match(infile[0]).group(2) == "Comp"  # type: ignore[union-attr]
 
 
-def test_verbose_console_makes_the_file_verbose(rtt_logger: logging.Logger, tmp_path: Path) -> None:
+def log_at(level: str, log_file: Path, emit: Callable[[logging.Logger], object]) -> str:
+    """Set logging up with ``ORO_LOGLEVEL=level`` and ``log_file``, emit, shut down; the console text."""
     stream = io.StringIO()
-    logfile = tmp_path / "x.log"
-    setup_logging(stream=stream, log_file=str(logfile), environ={"ORO_LOGLEVEL": "6"})
-    get_logger("C").debug("dbg")
+    setup_logging(stream=stream, log_file=str(log_file), environ={"ORO_LOGLEVEL": level})
+    emit(get_logger("C"))
     shutdown_logging()
-    assert "dbg" in stream.getvalue() and "dbg" in logfile.read_text()
+    return stream.getvalue()
+
+
+def test_verbose_console_makes_the_file_verbose(rtt_logger: logging.Logger, tmp_path: Path) -> None:
+    logfile = tmp_path / "x.log"
+    console = log_at("6", logfile, lambda log: log.debug("dbg"))
+    assert "dbg" in console and "dbg" in logfile.read_text()
 
 
 def test_level_never_keeps_the_file_at_info(rtt_logger: logging.Logger, tmp_path: Path) -> None:
-    stream = io.StringIO()
     logfile = tmp_path / "x.log"
-    setup_logging(stream=stream, log_file=str(logfile), environ={"ORO_LOGLEVEL": "0"})
-    get_logger("C").error("err")
-    shutdown_logging()
-    assert stream.getvalue() == "" and "err" in logfile.read_text()
+    console = log_at("0", logfile, lambda log: log.error("err"))
+    assert console == "" and "err" in logfile.read_text()
 
 
 def test_negative_level_switches_logging_off(rtt_logger: logging.Logger, tmp_path: Path) -> None:
-    stream = io.StringIO()
     logfile = tmp_path / "x.log"
-    setup_logging(stream=stream, log_file=str(logfile), environ={"ORO_LOGLEVEL": "-1"})
-    get_logger("C").critical("crit")
-    shutdown_logging()
-    assert stream.getvalue() == "" and not logfile.exists()
+    console = log_at("-1", logfile, lambda log: log.critical("crit"))
+    assert console == "" and not logfile.exists()
 
 
 def test_bad_oro_loglevel_is_reported_on_the_console(rtt_logger: logging.Logger) -> None:

@@ -9,11 +9,40 @@ import pytest
 from deployer.core.clock import ManualClock
 from deployer.deployment import ComponentRegistry, DeploymentComponent, Supervisor
 from tests.deployment import sample_components
+from tests.deployment_files import (
+    CPF,
+    FOOTER,
+    HEADER,
+    component,
+    flags,
+    peers,
+    periodic,
+    ports,
+    simple,
+    slave,
+)
 
-HEADER = '<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE properties SYSTEM "cpf.dtd">\n<properties>\n'
-FOOTER = "</properties>\n"
+__all__ = [
+    "CPF",
+    "FOOTER",
+    "HEADER",
+    "IMPORT",
+    "Writer",
+    "component",
+    "flags",
+    "gain_file",
+    "peers",
+    "periodic",
+    "ports",
+    "property_file",
+    "sensor_xml",
+    "simple",
+    "slave",
+]
+
 #: the Import line every test deployment starts with
 IMPORT = '<simple name="Import" type="string"><value>tests.deployment.sample_components</value></simple>\n'
+
 
 Writer = Callable[..., Path]
 
@@ -59,37 +88,17 @@ def events() -> list[tuple[str, str]]:
     return sample_components.EVENTS
 
 
-def periodic(period: float = 0.01) -> str:
-    return (
-        '<struct name="Activity" type="PeriodicActivity">'
-        f'<simple name="Period" type="double"><value>{period}</value></simple>'
-        '<simple name="Priority" type="short"><value>0</value></simple>'
-        '<simple name="Scheduler" type="string"><value>ORO_SCHED_OTHER</value></simple></struct>'
-    )
+def sensor_xml(*parts: str) -> str:
+    """Component ``S`` of type Sensor on a SlaveActivity, auto-configured and started, plus ``parts``."""
+    return component("S", "Sensor", slave(), flags(), *parts)
 
 
-def slave() -> str:
-    return '<struct name="Activity" type="SlaveActivity"></struct>'
+def property_file(path: Path, *elements: str) -> Path:
+    """Write a property file holding ``elements``, one per line from line 3."""
+    path.write_text(CPF.format("".join(f"{element}\n" for element in elements)))
+    return path
 
 
-def flags(conf: bool = True, start: bool = True) -> str:
-    return (
-        f'<simple name="AutoConf" type="boolean"><value>{int(conf)}</value></simple>'
-        f'<simple name="AutoStart" type="boolean"><value>{int(start)}</value></simple>'
-    )
-
-
-def ports(**mapping: str) -> str:
-    inner = "".join(
-        f'<simple name="{p}" type="string"><value>{c}</value></simple>' for p, c in mapping.items()
-    )
-    return f'<struct name="Ports" type="PropertyBag">{inner}</struct>'
-
-
-def peers(*names: str) -> str:
-    inner = "".join(f'<simple type="string"><value>{n}</value></simple>' for n in names)
-    return f'<struct name="Peers" type="PropertyBag">{inner}</struct>'
-
-
-def component(name: str, type_name: str, *parts: str) -> str:
-    return f'<struct name="{name}" type="{type_name}">{"".join(parts)}</struct>\n'
+def gain_file(path: Path, gain: object, *extra: str) -> Path:
+    """A property file for a Sensor: its ``gain`` as a double (line 3), then ``extra``."""
+    return property_file(path, simple("gain", "double", gain), *extra)

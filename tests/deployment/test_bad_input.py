@@ -10,9 +10,21 @@ import pytest
 from deployer.deployment import DeploymentComponent
 from deployer.errors import NameNotFoundError, TypeMismatchError
 
-from .conftest import HEADER, IMPORT, Writer, component, flags, peers, periodic, ports, slave
-
-CPF = '<?xml version="1.0"?>\n<properties>\n{}</properties>\n'
+from .conftest import (
+    HEADER,
+    IMPORT,
+    Writer,
+    component,
+    flags,
+    gain_file,
+    peers,
+    periodic,
+    ports,
+    property_file,
+    sensor_xml,
+    simple,
+    slave,
+)
 
 
 def refused(deployer: DeploymentComponent, path: Path) -> str:
@@ -22,6 +34,11 @@ def refused(deployer: DeploymentComponent, path: Path) -> str:
     assert deployer.component_names() == []
     assert deployer.peers() == []
     return deployer.errors[0].render()
+
+
+def sensor_setting_on_line_6(setting: str) -> str:
+    """Component ``S`` (a Sensor, on line 5 of the file ``write`` makes) with only ``setting``."""
+    return f'<struct name="S" type="Sensor">\n{setting}</struct>'
 
 
 def test_malformed_xml(deployer: DeploymentComponent, write: Writer) -> None:
@@ -38,35 +55,21 @@ def test_unknown_component_type(deployer: DeploymentComponent, write: Writer) ->
 
 
 def test_unknown_sub_element(deployer: DeploymentComponent, write: Writer) -> None:
-    path = write(
-        "app.xml",
-        '<struct name="S" type="Sensor">\n<simple name="AutoStrat" type="boolean">'
-        "<value>1</value></simple></struct>",
-    )
+    path = write("app.xml", sensor_setting_on_line_6(simple("AutoStrat", "boolean", 1)))
     text = refused(deployer, path)
     assert text.startswith(f"{path}:6: unknown element 'AutoStrat' in component struct 'S'")
     assert "valid names in dialect rtt-deployer: Activity, AutoConf, AutoConnect" in text
 
 
 def test_wrong_value_type_for_a_flag(deployer: DeploymentComponent, write: Writer) -> None:
-    path = write(
-        "app.xml",
-        '<struct name="S" type="Sensor">\n<simple name="AutoConf" type="long">'
-        "<value>1</value></simple></struct>",
-    )
+    path = write("app.xml", sensor_setting_on_line_6(simple("AutoConf", "long", 1)))
     text = refused(deployer, path)
     assert text.startswith(f"{path}:6: 'AutoConf' in component 'S' must be of type boolean, got type long")
     assert isinstance(deployer.errors[0], TypeMismatchError)
 
 
 def test_missing_property_file(deployer: DeploymentComponent, write: Writer) -> None:
-    path = write(
-        "app.xml",
-        component("S", "Sensor", slave(), flags()).replace(
-            "</struct>\n",
-            "\n<simple name='PropertyFile' type='string'><value>nope.cpf</value></simple></struct>\n",
-        ),
-    )
+    path = write("app.xml", sensor_xml("\n" + simple("PropertyFile", "string", "nope.cpf")))
     text = refused(deployer, path)
     assert "nope.cpf" in text and "cannot read property file" in text
     assert f"(PropertyFile 'nope.cpf' of 'S' at {path}:6)" in text
@@ -75,19 +78,8 @@ def test_missing_property_file(deployer: DeploymentComponent, write: Writer) -> 
 def test_property_file_that_does_not_fit(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
-    (tmp_path / "s.cpf").write_text(
-        CPF.format('<simple name="gain" type="string"><value>loud</value></simple>\n')
-    )
-    path = write(
-        "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
-            "<simple name='UpdateProperties' type='string'><value>s.cpf</value></simple>",
-        ),
-    )
+    property_file(tmp_path / "s.cpf", simple("gain", "string", "loud"))
+    path = write("app.xml", sensor_xml(simple("UpdateProperties", "string", "s.cpf")))
     text = refused(deployer, path)
     assert text.startswith(f"{tmp_path / 's.cpf'}:3:")
     assert "'gain' has type double, got string" in text
@@ -96,31 +88,22 @@ def test_property_file_that_does_not_fit(
 def test_strict_property_file_missing_a_property(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
-    (tmp_path / "s.cpf").write_text(
-        CPF.format('<simple name="gain" type="double"><value>2</value></simple>\n')
-    )
-    path = write(
-        "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
-            "<simple name='PropertyFile' type='string'><value>s.cpf</value></simple>",
-        ),
-    )
+    gain_file(tmp_path / "s.cpf", 2)
+    path = write("app.xml", sensor_xml(simple("PropertyFile", "string", "s.cpf")))
     assert "property 'label' is missing" in refused(deployer, path)
     assert isinstance(deployer.errors[0], NameNotFoundError)
 
 
-def test_port_that_does_not_exist(deployer: DeploymentComponent, write: Writer) -> None:
-    path = write(
-        "app.xml",
-        component("S", "Sensor", slave(), flags(), ports(out="C"))
-        + '<struct name="K" type="Sink">\n'
-        + ports(input="C")
-        + "</struct>\n",
+def fed_by_sensor(name: str, type_name: str, **mapping: str) -> str:
+    """Sensor ``S`` writing connection ``C``, then component ``name`` with Ports ``mapping`` on line 7."""
+    return (
+        sensor_xml(ports(out="C"))
+        + f'<struct name="{name}" type="{type_name}">\n{ports(**mapping)}</struct>\n'
     )
+
+
+def test_port_that_does_not_exist(deployer: DeploymentComponent, write: Writer) -> None:
+    path = write("app.xml", fed_by_sensor("K", "Sink", input="C"))
     text = refused(deployer, path)
     assert text.startswith(
         f"{path}:7: Component 'K' does not have a Port 'input' (connection 'C'); its ports are: inp"
@@ -128,13 +111,7 @@ def test_port_that_does_not_exist(deployer: DeploymentComponent, write: Writer) 
 
 
 def test_ports_of_different_types_in_one_connection(deployer: DeploymentComponent, write: Writer) -> None:
-    path = write(
-        "app.xml",
-        component("S", "Sensor", slave(), flags(), ports(out="C"))
-        + '<struct name="I" type="IntSink">\n'
-        + ports(inp="C")
-        + "</struct>\n",
-    )
+    path = write("app.xml", fed_by_sensor("I", "IntSink", inp="C"))
     text = refused(deployer, path)
     assert text.startswith(f"{path}:7: ports of different types in connection 'C': S.out (double")
     assert "I.inp (int)" in text

@@ -8,17 +8,25 @@ import pytest
 
 from deployer.deployment import DeploymentComponent
 
-from .conftest import Writer, component, flags, peers, periodic, ports, slave
-
-CPF = '<?xml version="1.0"?>\n<properties>\n{}</properties>\n'
+from .conftest import (
+    Writer,
+    component,
+    flags,
+    gain_file,
+    peers,
+    periodic,
+    ports,
+    property_file,
+    sensor_xml,
+    simple,
+    slave,
+)
 
 
 def test_a_valid_deployment_checks_clean_and_nothing_is_created(
     deployer: DeploymentComponent, write: Writer, events: list[tuple[str, str]], tmp_path: Path
 ) -> None:
-    (tmp_path / "s.cpf").write_text(
-        CPF.format('<simple name="gain" type="double"><value>2</value></simple>\n')
-    )
+    gain_file(tmp_path / "s.cpf", 2)
     path = write(
         "app.xml",
         component(
@@ -27,7 +35,7 @@ def test_a_valid_deployment_checks_clean_and_nothing_is_created(
             periodic(),
             flags(),
             ports(out="C"),
-            "<simple name='UpdateProperties' type='string'><value>s.cpf</value></simple>",
+            simple("UpdateProperties", "string", "s.cpf"),
         )
         + component("K", "Sink", slave(), flags(), ports(inp="C")),
     )
@@ -38,9 +46,7 @@ def test_a_valid_deployment_checks_clean_and_nothing_is_created(
 def test_every_problem_is_listed_with_file_and_line(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
-    (tmp_path / "bad.cpf").write_text(
-        CPF.format('<simple name="gain" type="string"><value>x</value></simple>\n')
-    )
+    property_file(tmp_path / "bad.cpf", simple("gain", "string", "x"))
     path = write(
         "app.xml",
         """<struct name="S" type="Sensor">
@@ -98,18 +104,11 @@ def test_several_files_are_checked_as_one_deployment(deployer: DeploymentCompone
 def test_check_never_changes_running_components(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
-    running = write("run.xml", component("S", "Sensor", slave(), flags()))
+    running = write("run.xml", sensor_xml())
     assert deployer.kick_start(str(running))
     sensor = deployer.get_component("S")
-    (tmp_path / "g.cpf").write_text(
-        CPF.format('<simple name="gain" type="double"><value>9</value></simple>\n')
-    )
-    again = write(
-        "again.xml",
-        component(
-            "S", "PropertyBag", "<simple name='UpdateProperties' type='string'><value>g.cpf</value></simple>"
-        ),
-    )
+    gain_file(tmp_path / "g.cpf", 9)
+    again = write("again.xml", component("S", "PropertyBag", simple("UpdateProperties", "string", "g.cpf")))
     assert deployer.check([str(again)]) == []
     assert sensor.properties().find("gain").value == 1.0  # type: ignore[union-attr]
     assert sensor.is_running()

@@ -15,14 +15,22 @@ from deployer.deployment import ComponentRegistry, DeploymentComponent
 from deployer.marshalling import read_cpf
 from tests.deployment.sample_components import Sensor, Sink
 
-from .conftest import Writer, component, flags, peers, periodic, ports, slave
+from .conftest import (
+    Writer,
+    component,
+    flags,
+    gain_file,
+    peers,
+    periodic,
+    ports,
+    property_file,
+    sensor_xml,
+    simple,
+    slave,
+)
 
-CPF = '<?xml version="1.0"?>\n<properties>\n{}</properties>\n'
-
-
-def gain_file(path: Path, gain: float, extra: str = "") -> Path:
-    path.write_text(CPF.format(f'<simple name="gain" type="double"><value>{gain}</value></simple>\n{extra}'))
-    return path
+UPDATE_FROM_S_CPF = simple("UpdateProperties", "string", "s.cpf")
+AUTO_SAVE = simple("AutoSave", "boolean", 1)
 
 
 def two_components(write: Writer, sensor_extra: str = "", sink_extra: str = "") -> Path:
@@ -113,18 +121,14 @@ def test_a_slave_with_a_master_becomes_its_peer(deployer: DeploymentComponent, w
 def test_inline_properties_then_property_files_in_order(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
-    gain_file(tmp_path / "s.cpf", 3.0, '<simple name="extra" type="long"><value>7</value></simple>')
+    gain_file(tmp_path / "s.cpf", 3.0, simple("extra", "long", 7))
     path = write(
         "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
+        sensor_xml(
             '<struct name="Properties" type="PropertyBag">'
             '<simple name="gain" type="double"><value>2.0</value>'
             '</simple><simple name="label" type="string"><value>inline</value></simple></struct>',
-            '<simple name="LoadProperties" type="string"><value>s.cpf</value></simple>',
+            simple("LoadProperties", "string", "s.cpf"),
         ),
     )
     assert deployer.kick_start(str(path)), [e.render() for e in deployer.errors]
@@ -138,17 +142,7 @@ def test_auto_save_writes_the_property_file_back_at_shutdown(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
     cpf = gain_file(tmp_path / "s.cpf", 3.0)
-    path = write(
-        "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
-            '<simple name="UpdateProperties" type="string"><value>s.cpf</value></simple>',
-            '<simple name="AutoSave" type="boolean"><value>1</value></simple>',
-        ),
-    )
+    path = write("app.xml", sensor_xml(UPDATE_FROM_S_CPF, AUTO_SAVE))
     assert deployer.kick_start(str(path))
     deployer.get_component("S").properties().find("gain").value = 7.5  # type: ignore[union-attr]
     assert deployer.shutdown()
@@ -164,16 +158,7 @@ def test_a_failed_kick_start_does_not_auto_save(
     cpf = gain_file(tmp_path / "s.cpf", 3.0)
     before = cpf.read_text()
     path = write(
-        "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
-            '<simple name="UpdateProperties" type="string"><value>s.cpf</value></simple>',
-            '<simple name="AutoSave" type="boolean"><value>1</value></simple>',
-        )
-        + component("R", "Refuses", slave(), flags()),
+        "app.xml", sensor_xml(UPDATE_FROM_S_CPF, AUTO_SAVE) + component("R", "Refuses", slave(), flags())
     )
     assert not deployer.kick_start(str(path))
     assert cpf.read_text() == before
@@ -262,21 +247,12 @@ def test_reload_rereads_property_files_without_stopping(
     deployer: DeploymentComponent, write: Writer, tmp_path: Path
 ) -> None:
     cpf = gain_file(tmp_path / "s.cpf", 3.0)
-    path = write(
-        "app.xml",
-        component(
-            "S",
-            "Sensor",
-            slave(),
-            flags(),
-            '<simple name="UpdateProperties" type="string"><value>s.cpf</value></simple>',
-        ),
-    )
+    path = write("app.xml", sensor_xml(UPDATE_FROM_S_CPF))
     assert deployer.kick_start(str(path))
     sensor = deployer.get_component("S")
     gain_file(cpf, 4.0)
     assert deployer.reload() and sensor.properties().find("gain").value == 4.0  # type: ignore[union-attr]
-    cpf.write_text(CPF.format('<simple name="gain" type="string"><value>loud</value></simple>'))
+    property_file(cpf, simple("gain", "string", "loud"))
     assert not deployer.reload()
     assert "s.cpf" in deployer.errors[0].render()
     assert sensor.properties().find("gain").value == 4.0  # type: ignore[union-attr]
@@ -286,7 +262,7 @@ def test_reload_rereads_property_files_without_stopping(
 def test_orocos_names_return_bool_and_record_errors(
     deployer: DeploymentComponent, write: Writer, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    path = write("app.xml", component("S", "Sensor", slave(), flags()))
+    path = write("app.xml", sensor_xml())
     assert deployer.kickStart(str(path)) is True  # type: ignore[attr-defined]
     assert deployer.loadComponent("X", "NoSuchType") is False  # type: ignore[attr-defined]
     assert "unknown component type 'NoSuchType'" in deployer.errors[0].message
@@ -304,7 +280,7 @@ def test_orocos_names_return_bool_and_record_errors(
 def test_orocos_operations_are_console_methods(deployer: DeploymentComponent, write: Writer) -> None:
     method = deployer.methods().get("kickStart")
     assert method.signature_text() == "bool kickStart( string File )"
-    path = write("app.xml", component("S", "Sensor", slave(), flags()))
+    path = write("app.xml", sensor_xml())
     assert method.invoke([str(path)]) is True
     assert deployer.methods().get("getComponentTypes").type_name == "strings"
     assert deployer.methods().get("loadComponent").invoke(["Z", "Nope"]) is False
@@ -326,9 +302,7 @@ def test_shutdown_is_bounded_and_names_the_step_it_is_stuck_in(write: Writer) ->
 
     deployer = DeploymentComponent(registry=ComponentRegistry(), prepare_realtime=False)
     Stuck.release.clear()
-    path = write(
-        "app.xml", component("S", "Sensor", slave(), flags()) + component("X", "Stuck", slave(), flags())
-    )
+    path = write("app.xml", sensor_xml() + component("X", "Stuck", slave(), flags()))
     assert deployer.kick_start(str(path))
     try:
         assert deployer.shutdown(timeout=0.2) is False

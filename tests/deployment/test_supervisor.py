@@ -10,6 +10,7 @@ import pytest
 
 from deployer.core.clock import ManualClock
 from deployer.core.states import TaskState
+from deployer.core.task_core import TaskCore
 from deployer.deployment import (
     EXIT_FATAL_ERROR,
     EXIT_RUN_TIME_ERROR,
@@ -247,7 +248,12 @@ def test_the_supervisor_thread_restarts_a_component(write: Writer) -> None:
         fragile = deployer.get_component("F")
         assert isinstance(fragile, Fragile)
         restarted = threading.Event()
-        fragile.add_state_listener(lambda task, old, new: new is TaskState.Running and restarted.set())
+
+        def on_change(task: TaskCore, old: TaskState, new: TaskState) -> None:
+            if new is TaskState.Running:
+                restarted.set()
+
+        fragile.add_state_listener(on_change)
         fail(fragile)
         assert restarted.wait(10.0)
         deadline = time.monotonic() + 10.0

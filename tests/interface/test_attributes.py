@@ -36,7 +36,8 @@ def test_declared_values_read_and_write_through_the_component():
     assert (t.param, t.value, t.aflag, t.max, t.pi) == ("The String", 1.23, False, 5, 3.14)
     t.param = "New String"
     t.max = 10
-    assert t.properties().find("param").get() == "New String"
+    param = t.properties().find("param")
+    assert param is not None and param.get() == "New String"
     assert t.attributes().get("max").get() == 10
 
 
@@ -56,7 +57,7 @@ def test_assignments_are_converted_and_checked():
 def test_constant_assignment_is_refused_everywhere():
     t = Tuned("t")
     with pytest.raises(ConstantError, match="cannot assign to 'pi' of component 't': it is a constant"):
-        t.pi = 3.0
+        t.pi = 3.0  # type: ignore[assignment]  # the point: a constant refuses assignment
     with pytest.raises(ConstantError):
         t.attributes().get("pi").set(3.0)
     with pytest.raises(ConstantError):
@@ -78,11 +79,12 @@ def test_a_mirror_reads_and_writes_the_original():
 
 def test_struct_properties_hold_dataclasses():
     t = Tuned("t")
-    assert t.properties().find("gains").type_name == "PiGains"
+    gains = t.properties().find("gains")
+    assert gains is not None and gains.type_name == "PiGains"
     t.gains = PiGains(2.0, 0.5)
     assert t.gains == PiGains(2.0, 0.5)
     with pytest.raises(TypeMismatchError):
-        t.gains = 3.0
+        t.gains = 3.0  # type: ignore[assignment]  # the point: a wrong type is refused
 
 
 def test_each_instance_gets_its_own_copy_of_a_mutable_default():
@@ -94,7 +96,8 @@ def test_each_instance_gets_its_own_copy_of_a_mutable_default():
 def test_properties_in_the_root_bag_keep_declaration_order():
     t = Tuned("t")
     assert t.properties().names() == ["param", "value", "limit", "gains", "samples"]
-    assert t.properties().find("param").description == "Param Description"
+    param = t.properties().find("param")
+    assert param is not None and param.description == "Param Description"
 
 
 def test_dynamic_attributes_and_properties():

@@ -11,11 +11,16 @@ from deployer.core.activity import NonPeriodicActivity, SlaveActivity
 from deployer.core.states import TaskState
 from deployer.errors import ConfigError, TypeMismatchError
 from deployer.interface import Command, CommandStatus, TaskContext, command
-from deployer.interface.commands import CommandProcessor
+from deployer.interface.commands import CommandDispatch, CommandProcessor
 
 from .conftest import running
 
 S = CommandStatus
+
+
+def status(d: CommandDispatch) -> CommandStatus:
+    """Read the status afresh: a type checker carries an earlier ``d.status is X`` over to the next read."""
+    return d.status
 
 
 class Mover(TaskContext):
@@ -55,11 +60,11 @@ def test_status_lifecycle_until_done():
     d = m.commands().get("goto")(2.0)
     assert d.status is S.Accepted and d.accepted() and not d.executed()
     act.execute()  # executes (condition: 0.0 != 2.0), then update_hook moves to 1.0
-    assert d.status is S.Valid and d.executed() and d.valid() and not d.done()
+    assert status(d) is S.Valid and d.executed() and d.valid() and not d.done()
     act.execute()  # the engine re-checks first (1.0 != 2.0), then update_hook moves to 2.0
-    assert d.status is S.Valid
+    assert status(d) is S.Valid
     act.execute()  # the engine sees it done
-    assert d.status is S.Done and d.done() and d.wait(0) is True
+    assert status(d) is S.Done and d.done() and d.wait(0) is True
 
 
 def test_status_order_supports_the_orocos_queries():
@@ -136,7 +141,7 @@ def test_stopping_the_engine_discards_queued_commands():
     d = m.commands().get("cycle")()
     assert d.status is S.Accepted
     assert m.stop()
-    assert d.status is S.NotAccepted and d.wait(0) is False
+    assert status(d) is S.NotAccepted and d.wait(0) is False
     assert m.commands().get("cycle")().status is S.NotAccepted
 
 
@@ -150,11 +155,20 @@ def test_stopping_the_engine_discards_queued_commands():
 )
 def test_completion_condition_forms(condition, expected_calls):
     calls: list[tuple[object, ...]] = []
-    forms = {
-        "all": lambda self, a, b: calls.append((a, b)) or True,
-        "first": lambda self, a: calls.append((a,)) or True,
-        "none": lambda self: calls.append(()) or True,
-    }
+
+    def all_args(self, a, b):
+        calls.append((a, b))
+        return True
+
+    def first_arg(self, a):
+        calls.append((a,))
+        return True
+
+    def no_args(self):
+        calls.append(())
+        return True
+
+    forms = {"all": all_args, "first": first_arg, "none": no_args}
     cond = forms[condition]
     cond.__annotations__ = {"a": float, "b": str, "return": bool}
     if condition == "first":

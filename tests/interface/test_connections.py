@@ -23,6 +23,7 @@ from deployer.interface import (
     WriteDataPort,
 )
 from deployer.interface.connections import SHARED, legacy_policy
+from deployer.interface.ports import Port
 from deployer.interface.properties import Property, PropertyBag
 from deployer.interface.types import types
 
@@ -118,16 +119,17 @@ def test_unbuffered_is_for_streams_only():
 
 def test_the_1x_way_find_a_writer_then_join_every_other_port():
     """What the deployer does for ``<simple name="p" type="string"><value>Conn</value></simple>``."""
-    ports = [ReadDataPort(float, "a"), WriteDataPort(float, "b", initial=2.0), DataPort(float, "c")]
+    reader, both = ReadDataPort(float, "a"), DataPort(float, "c")
+    ports: list[Port] = [reader, WriteDataPort(float, "b", initial=2.0), both]
     writer = next(p for p in ports if p.can_write and not p.can_read)
     conn = Connection(writer.type_info, legacy_policy(writer), name="Conn")
     conn.join(writer)
     for port in ports:
         conn.join(port)  # joining twice is harmless
     assert conn.ports == (ports[1], ports[0], ports[2])
-    assert ports[0].Get() == 2.0 and ports[2].Get() == 2.0
-    ports[2].Set(3.0)
-    assert ports[0].Get() == 3.0
+    assert reader.get() == 2.0 and both.get() == 2.0
+    both.set(3.0)
+    assert reader.get() == 3.0
 
 
 def test_legacy_policy_comes_from_the_writer():
@@ -149,9 +151,9 @@ def test_a_write_port_joining_an_existing_connection_keeps_its_settings():
 def test_only_writers_in_a_connection_still_works():
     a, b = WriteBufferPort(int, "a", size=2), BufferPort(int, "b", size=2)
     conn = Connection.between([a], legacy_policy(a), name="lonely")
-    assert a.Push(1)
+    assert a.push(1)
     conn.join(b)
-    assert b.Pop() == (True, 1)  # a shared 1.x buffer keeps samples for a reader that joins later
+    assert b.pop() == (True, 1)  # a shared 1.x buffer keeps samples for a reader that joins later
 
 
 def test_between_rolls_back_when_a_port_cannot_join():
@@ -172,9 +174,9 @@ def test_an_explicit_buffer_between_1x_ports_is_shared_by_its_readers():
     conn = connect(writer, first, ConnPolicy.buffer(100))  # ConnectionFactory::createBuffer(..., 100)
     conn.join(second)
     assert conn.policy.size == 100 and conn.policy.shared
-    writer.Push(1)
-    writer.Push(2)
-    assert [first.Pop(), second.Pop(), first.Pop()] == [(True, 1), (True, 2), (False, None)]
+    writer.push(1)
+    writer.push(2)
+    assert [first.pop(), second.pop(), first.pop()] == [(True, 1), (True, 2), (False, None)]
 
 
 def test_conn_policy_is_a_registered_struct_type_members_can_take():

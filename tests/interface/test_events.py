@@ -10,6 +10,7 @@ import pytest
 from deployer.core.activity import NonPeriodicActivity, SlaveActivity
 from deployer.errors import ConfigError, TypeMismatchError
 from deployer.interface import Event, OnlyFirst, OnlyLast, TaskContext
+from deployer.interface.events import Handle
 
 from .conftest import running
 
@@ -119,7 +120,7 @@ def test_a_raising_callback_is_logged_and_the_others_still_run(caplog):
 def test_a_callback_may_disconnect_itself_during_emit():
     s = Switch("s")
     seen: list[int] = []
-    handles = []
+    handles: list[Handle] = []
 
     def once(d: bool) -> None:
         seen.append(1)

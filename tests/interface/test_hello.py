@@ -7,7 +7,7 @@ import logging
 import pytest
 
 from components.hello import HelloWorld
-from deployer.interface import CommandStatus, ConstantError, TaskContext
+from deployer.interface import BufferPort, CommandStatus, ConstantError, DataPort, TaskContext
 from deployer.interface.members import Argument
 
 from .conftest import running
@@ -104,8 +104,11 @@ def test_connecting_the_ports_like_the_browser_does(hello, caplog):
     assert data["Set"].arguments == (Argument("Value", "string", "The new value."),)
     assert data["Get"]() == "World"  # the initial value
     data["Set"]("World!")
-    assert data["Get"]() == "World!" and browser.ports().get("the_data_port").Get() == "World!"
+    browser_data = browser.ports().get("the_data_port")
+    assert isinstance(browser_data, DataPort)
+    assert data["Get"]() == "World!" and browser_data.get() == "World!"
     mine, theirs = browser.ports().get("the_buffer_port"), h.ports().get("the_buffer_port")
+    assert isinstance(mine, BufferPort) and isinstance(theirs, BufferPort)
     assert theirs.capacity() == 13
-    assert mine.Push("one") and theirs.Pop() == (True, "one")
-    assert theirs.Pop() == (False, None)
+    assert mine.push("one") and theirs.pop() == (True, "one")
+    assert theirs.pop() == (False, None)

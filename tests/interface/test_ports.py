@@ -30,6 +30,7 @@ from deployer.interface import (
     connect,
 )
 from deployer.interface.attributes import Attribute
+from deployer.interface.ports import Port
 from deployer.interface.types import types
 
 
@@ -49,11 +50,11 @@ def test_unconnected_data_ports_follow_rtt_1x():
     reader = ReadDataPort(float, "Data_R")
     writer = WriteDataPort(float, "Data_W", initial=1.0)
     both = DataPort(float, "Data_RW", initial=1.0)
-    assert reader.Get() == 0.0  # the type's default
-    assert both.Get() == 1.0  # the initial value
-    both.Set(2.0)
-    assert both.Get() == 2.0  # unconnected, Set changes the initial value
-    writer.Set(3.0)
+    assert reader.get() == 0.0  # the type's default
+    assert both.get() == 1.0  # the initial value
+    both.set(2.0)
+    assert both.get() == 2.0  # unconnected, Set changes the initial value
+    writer.set(3.0)
     assert writer.initial == 3.0
     assert not (reader.connected() or writer.connected() or both.connected())
 
@@ -63,29 +64,47 @@ def test_a_data_connection_starts_with_the_writers_initial_value():
     reader = ReadDataPort(float, "p")
     conn = writer.connect_to(reader)
     assert reader.connected() and writer.connected() and conn is reader.connection
-    assert reader.Get() == 1.5
-    writer.Set(2.5)
-    assert reader.get() == 2.5 and reader.Get() == 2.5  # Get returns the current value, not consumed
+    assert reader.get() == 1.5
+    writer.set(2.5)
+    assert reader.get() == 2.5 and reader.get() == 2.5  # Get returns the current value, not consumed
 
 
 def test_several_readers_and_writers_share_one_data_connection():
     w1, w2 = WriteDataPort(int, "a"), WriteDataPort(int, "b")
     r1, r2 = ReadDataPort(int, "c"), ReadDataPort(int, "d")
     conn = Connection.between([w1, r1, w2, r2], name="C")
-    w1.Set(1)
-    assert (r1.Get(), r2.Get()) == (1, 1)
-    w2.Set(2)
-    assert (r1.Get(), r2.Get()) == (2, 2)
+    w1.set(1)
+    assert (r1.get(), r2.get()) == (1, 1)
+    w2.set(2)
+    assert (r1.get(), r2.get()) == (2, 2)
     assert conn.writers() == (w1, w2) and conn.readers() == (r1, r2)
 
 
 def test_port_writes_are_type_checked_at_the_writer():
     tc = TaskContext("tc")
-    port = tc.add_port(DataPort(float, "speed"))
-    port.Set(3)  # int to double is fine
-    assert port.Get() == 3.0 and type(port.Get()) is float
+    port = DataPort(float, "speed")
+    assert tc.add_port(port) is port
+    port.set(3)  # int to double is fine
+    assert port.get() == 3.0 and type(port.get()) is float
     with pytest.raises(TypeMismatchError, match=r"port tc\.speed: expected a value of type double"):
-        port.Set("fast")
+        port.set("fast")
+
+
+@pytest.mark.parametrize(
+    ("cls", "spellings"),
+    [
+        (ReadDataPort, {"Get": "get"}),
+        (WriteDataPort, {"Set": "set"}),
+        (DataPort, {"Get": "get", "Set": "set"}),
+        (ReadBufferPort, {"Pop": "pop"}),
+        (WriteBufferPort, {"Push": "push"}),
+        (BufferPort, {"Push": "push", "Pop": "pop"}),
+    ],
+)
+def test_the_orocos_spelling_is_the_python_method(cls: type[Port], spellings: dict[str, str]) -> None:
+    """Tests call the Python spelling; the manual's ``Get``/``Set``/``Push``/``Pop`` are the same methods."""
+    for orocos, python in spellings.items():
+        assert getattr(cls, orocos) is getattr(cls, python)
 
 
 # -- RTT 1.x buffer ports ---------------------------------------------------------------------
@@ -94,8 +113,8 @@ def test_port_writes_are_type_checked_at_the_writer():
 def test_unconnected_buffer_ports_refuse():
     reader = ReadBufferPort(float, "SetPoint_X")
     writer = WriteBufferPort(float, "Packet_1", size=15)
-    assert writer.Push(1.0) is False
-    assert reader.Pop() == (False, None)
+    assert writer.push(1.0) is False
+    assert reader.pop() == (False, None)
     assert (writer.size(), writer.capacity(), reader.empty()) == (0, 0, True)
 
 
@@ -104,10 +123,10 @@ def test_buffer_push_and_pop_in_order_and_refuse_when_full():
     reader = ReadBufferPort(int, "in")
     conn = writer.connect_to(reader)
     assert conn.policy.type == BUFFER and conn.policy.size == 3
-    assert [writer.Push(i) for i in range(4)] == [True, True, True, False]
+    assert [writer.push(i) for i in range(4)] == [True, True, True, False]
     assert writer.full() and reader.size() == 3 and reader.capacity() == 3
     assert reader.front() == 0
-    assert [reader.Pop() for _ in range(4)] == [(True, 0), (True, 1), (True, 2), (False, None)]
+    assert [reader.pop() for _ in range(4)] == [(True, 0), (True, 1), (True, 2), (False, None)]
     assert conn.dropped == 1
 
 
@@ -127,7 +146,7 @@ def test_set_buffer_size_before_connecting():
     other = BufferPort(str, "b", size=1)
     conn = port.connect_to(other)
     assert conn.policy.size == 13
-    assert other.Push("x") and port.Pop() == (True, "x")  # both read and write one buffer
+    assert other.push("x") and port.pop() == (True, "x")  # both read and write one buffer
 
 
 # -- connection policies ------------------------------------------------------------------------
@@ -186,7 +205,10 @@ def test_every_input_to_every_output_2x_style():
             connect(out, inp, policy)
     o1.write(1)
     o2.write(2)
-    read = lambda port: [port.read()[1] for _ in range(2)]  # noqa: E731
+
+    def read(port: InputPort) -> list[object]:
+        return [port.read()[1] for _ in range(2)]
+
     assert read(i1) == [1, 2] and read(i2) == [1, 2]  # each input gets every sample
     assert connect(o1, i1, policy) in o1.connections()  # connecting again changes nothing
 
@@ -230,7 +252,8 @@ def test_a_buffer_with_several_writers_never_overfills():
         t.start()
     for t in threads:
         t.join()
-    assert len(conn.queue_for(inp)) == 100
+    queue = conn.queue_for(inp)
+    assert queue is not None and len(queue) == 100
     assert conn.dropped > 0  # a statistic: racing writers may drop the oldest instead
 
 
@@ -272,7 +295,7 @@ def test_a_1x_port_joins_only_one_connection():
 
 def test_unknown_port_types_fail_clearly():
     with pytest.raises(ConfigError, match="ports take the type first"):
-        DataPort("Data_RW", 1.0)  # type: ignore[misc]
+        DataPort("Data_RW", 1.0)  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="no property type for Python type"):
         DataPort(complex, "c")
 
@@ -292,8 +315,8 @@ def test_disconnect_leaves_the_connection():
     conn = writer.connect_to(reader)
     reader.disconnect()
     assert not reader.connected() and conn.ports == (writer,)
-    writer.Set(5)
-    assert reader.Get() == 0
+    writer.set(5)
+    assert reader.get() == 0
 
 
 # -- port objects, event ports, component integration -------------------------------------------------
@@ -316,7 +339,7 @@ def test_port_objects_offer_the_orocos_operations():
 def test_the_script_form_of_pop_fills_a_variable():
     writer, reader = WriteBufferPort(int, "w", size=2), ReadBufferPort(int, "r")
     writer.connect_to(reader)
-    writer.Push(5)
+    writer.push(5)
     var = Attribute("v", 0)
     pop = {m.name: m for m in reader.operations()}["Pop"]
     assert pop.signature_text() == "bool Pop( int Val )"
@@ -329,6 +352,8 @@ def test_an_event_port_wakes_its_non_periodic_component():
     values: list[float] = []
 
     class Reactor(TaskContext):
+        inp: InputPort
+
         def update_hook(self) -> None:
             status, value = self.inp.read()
             if status is NewData:
@@ -336,7 +361,8 @@ def test_an_event_port_wakes_its_non_periodic_component():
                 got.set()
 
     reactor = Reactor("reactor")
-    reactor.inp = reactor.add_event_port(InputPort(float, "inp"))
+    reactor.inp = InputPort(float, "inp")
+    assert reactor.add_event_port(reactor.inp) is reactor.inp
     out = OutputPort(float, "out")
     connect(out, reactor.inp)
     reactor.set_activity(NonPeriodicActivity())
@@ -381,7 +407,7 @@ def test_data_ports_in_a_running_component(make_running):
         out = WriteDataPort(float)
 
         def update_hook(self) -> None:
-            self.out.Set(self.inp.Get() * 2.0)
+            self.out.set(self.inp.get() * 2.0)
 
     d = Doubler("d")
     source, sink = WriteDataPort(float, "inp", initial=1.0), ReadDataPort(float, "out")
@@ -389,7 +415,7 @@ def test_data_ports_in_a_running_component(make_running):
     d.out.connect_to(sink)
     act = make_running(d)
     act.execute()
-    assert sink.Get() == 2.0
-    source.Set(4.0)
+    assert sink.get() == 2.0
+    source.set(4.0)
     act.execute()
-    assert sink.Get() == 8.0
+    assert sink.get() == 8.0

@@ -58,7 +58,7 @@ def test_connect_ports_joins_same_named_ports():
 
     p, c = Producer("p"), Consumer("c")
     assert p.connect_ports(c) is False
-    assert c.value.connected() and c.value.Get() == 1.0
+    assert c.value.connected() and c.value.get() == 1.0
     assert not c.other.connected() and not p.unmatched.connected()
     assert p.connect_ports(c) is False  # still the one bad pair; the good one is left alone
     assert c.value.connection is p.value.connection
@@ -73,7 +73,7 @@ def test_connect_ports_reports_success(caplog):
         assert a.connect_ports(b)
     assert "Creating a DataConnection from p to p" in caplog.text
     assert "Connected Port p to peer Task b." in caplog.text
-    assert b.p.Get() == "World"
+    assert b.p.get() == "World"
 
 
 def test_declarations_are_inherited_and_extended():

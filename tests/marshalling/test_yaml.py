@@ -122,9 +122,8 @@ def test_special_doubles_and_exponents() -> None:
     assert "value: .inf" in text and "value: -.inf" in text and "value: 1.0e-05" in text
     back = read_yaml_string(text)
     assert [p.value for p in back] == [math.inf, -math.inf, 1e-5]
-    assert math.isnan(
-        read_yaml_string("properties:\n  - {name: n, type: double, value: .nan}\n").find("n").value
-    )  # type: ignore[union-attr]
+    nan = read_yaml_string("properties:\n  - {name: n, type: double, value: .nan}\n").find("n")
+    assert nan is not None and math.isnan(nan.value)
 
 
 def test_values_are_read_as_their_type_says() -> None:

@@ -9,21 +9,11 @@ import sys
 import time
 from pathlib import Path
 
+from tests.deployment_files import FOOTER, HEADER, flags, periodic, simple
 from tests.service.notify_socket import NotifyListener
 
 MISBEHAVING = Path(__file__).with_name("misbehaving.py")
 REPO = Path(__file__).resolve().parents[2]
-
-HEADER = '<?xml version="1.0" encoding="UTF-8"?>\n<!DOCTYPE properties SYSTEM "cpf.dtd">\n<properties>\n'
-
-
-def periodic(period: float = 0.01) -> str:
-    return (
-        '<struct name="Activity" type="PeriodicActivity">'
-        f'<simple name="Period" type="double"><value>{period}</value></simple>'
-        '<simple name="Priority" type="short"><value>0</value></simple>'
-        '<simple name="Scheduler" type="string"><value>ORO_SCHED_OTHER</value></simple></struct>'
-    )
 
 
 def component(
@@ -38,24 +28,17 @@ def component(
     if props:
         inline = (
             '<struct name="Properties" type="PropertyBag">'
-            + "".join(
-                f'<simple name="{k}" type="{t}"><value>{v}</value></simple>' for k, (t, v) in props.items()
-            )
+            + "".join(simple(k, t, v) for k, (t, v) in props.items())
             + "</struct>"
         )
-    return (
-        f'<struct name="{name}" type="{type_name}">{periodic(period)}{inline}'
-        '<simple name="AutoConf" type="boolean"><value>1</value></simple>'
-        '<simple name="AutoStart" type="boolean"><value>1</value></simple>'
-        f"{extra}</struct>\n"
-    )
+    return f'<struct name="{name}" type="{type_name}">{periodic(period)}{inline}{flags()}{extra}</struct>\n'
 
 
 def deployment(path: Path, *components: str, imports: bool = True) -> Path:
     body = HEADER
     if imports:
         body += f'<simple name="Import" type="string"><value>{MISBEHAVING}</value></simple>\n'
-    body += "".join(components) + "</properties>\n"
+    body += "".join(components) + FOOTER
     path.write_text(body)
     return path
 

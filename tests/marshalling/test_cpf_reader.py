@@ -202,7 +202,8 @@ class TestErrors:
     def test_empty_type_is_an_unknown_type_not_a_silent_drop(self) -> None:
         text = cpf('<simple name="p" type=""><value>1</value></simple>')
         assert scan_bytes(text.encode(), "t.cpf") is None  # only the full reader reports it
-        assert first_line(text).startswith("t.cpf:4: property 'p' has unknown type ''; expected one of boolean")
+        expected = "t.cpf:4: property 'p' has unknown type ''; expected one of boolean"
+        assert first_line(text).startswith(expected)
 
     def test_missing_type(self) -> None:
         assert first_line(cpf('<simple name="p"><value>1</value></simple>')).startswith(

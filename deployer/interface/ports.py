@@ -464,6 +464,9 @@ class _DataReading(Port):
         sample = self._source.sample
         return self._info.default() if sample is None else sample[0]
 
+    if TYPE_CHECKING:  # the Orocos spelling, set at class creation by _orocos_names
+        Get = get
+
     def _refresh_reader(self, conns: tuple[Connection, ...]) -> None:
         if conns:
             self._source = conns[0]._slot
@@ -491,6 +494,9 @@ class _DataWriting(Port):
                 self._wake()
         else:
             self._write(value)
+
+    if TYPE_CHECKING:  # the Orocos spelling, set at class creation by _orocos_names
+        Set = set
 
     @property
     def initial(self) -> Any:
@@ -611,6 +617,9 @@ class _BufferReading(_BufferCommon):
                 pass
         return _POP_FAILED
 
+    if TYPE_CHECKING:  # the Orocos spelling, set at class creation by _orocos_names
+        Pop = pop
+
     def front(self) -> Any:
         queue = self._queue
         try:
@@ -649,6 +658,9 @@ class _BufferWriting(_BufferCommon):
                 return True
             return self._refused()
         return self._write(value)
+
+    if TYPE_CHECKING:  # the Orocos spelling, set at class creation by _orocos_names
+        Push = push
 
     def set(self, value: Any) -> None:
         """Set the initial value a connection created by this port starts with."""

@@ -17,7 +17,7 @@ members describe.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 from deployer.core.engine import ExecutionEngine
 from deployer.core.states import TaskState
@@ -32,6 +32,8 @@ from deployer.interface.members import Member, MemberRegistry, did_you_mean
 from deployer.interface.methods import Method, lifecycle_operations
 from deployer.interface.ports import Port
 from deployer.interface.properties import Property, PropertyBag
+
+_P = TypeVar("_P", bound=Port)
 
 
 class TaskContext(TaskCore):
@@ -128,12 +130,13 @@ class TaskContext(TaskCore):
         self._attributes.add(constant)
         return constant
 
-    def add_port(self, port: Port, description: str | None = None) -> Port:
+    def add_port(self, port: _P, description: str | None = None) -> _P:
         if description is not None:
             port.description = description
-        return self._ports.add(port)
+        self._ports.add(port)
+        return port
 
-    def add_event_port(self, port: Port, description: str | None = None) -> Port:
+    def add_event_port(self, port: _P, description: str | None = None) -> _P:
         """Add a reading port whose new samples wake this component's engine."""
         if not port.can_read:
             raise ConfigError(f"port {port.full_name}: only a port that reads can be an event port")

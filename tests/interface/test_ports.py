@@ -419,3 +419,23 @@ def test_data_ports_in_a_running_component(make_running):
     source.set(4.0)
     act.execute()
     assert sink.get() == 8.0
+
+
+def test_orocos_spellings_are_visible_to_type_checkers() -> None:
+    """Users type-check their components: Get/Set/Push/Pop must be declared, not only set at run time."""
+    import ast
+    import inspect
+
+    import deployer.interface.ports as ports_module
+
+    tree = ast.parse(inspect.getsource(ports_module))
+    declared = {
+        target.id
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"
+        for stmt in node.body
+        if isinstance(stmt, ast.Assign)
+        for target in stmt.targets
+        if isinstance(target, ast.Name)
+    }
+    assert {"Get", "Set", "Push", "Pop"} <= declared

@@ -24,7 +24,7 @@ import dataclasses
 import io
 import os
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -53,23 +53,21 @@ class _Item:
 
 def _flatten(name: str, value: Any, decompose: bool) -> list[tuple[str, Any]]:
     """(column, cell) pairs of one value; sequences and structs split when ``decompose``."""
-    if decompose:
-        if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            out: list[tuple[str, Any]] = []
-            for f in dataclasses.fields(value):
-                out.extend(_flatten(f"{name}.{f.name}", getattr(value, f.name), decompose))
-            return out
-        if isinstance(value, Mapping):
-            out = []
-            for key, item in value.items():
-                out.extend(_flatten(f"{name}.{key}", item, decompose))
-            return out
-        if isinstance(value, Sequence) and not isinstance(value, (str, bytes)):
-            out = []
-            for index, item in enumerate(value):
-                out.extend(_flatten(f"{name}.{index}", item, decompose))
-            return out
-    return [(name, _cell(value))]
+    parts = _parts(value) if decompose else None
+    if parts is None:
+        return [(name, _cell(value))]
+    return [pair for key, item in parts for pair in _flatten(f"{name}.{key}", item, decompose)]
+
+
+def _parts(value: Any) -> Iterable[tuple[object, Any]] | None:
+    """(key, member) pairs of a struct, mapping or sequence; None for a value that is one cell."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return ((f.name, getattr(value, f.name)) for f in dataclasses.fields(value))
+    if isinstance(value, Mapping):
+        return value.items()
+    if isinstance(value, Sequence) and not isinstance(value, (str, bytes)):
+        return enumerate(value)
+    return None
 
 
 def _cell(value: Any) -> Any:

@@ -20,6 +20,7 @@ import click
 
 from deployer import __version__
 from deployer.cli.deploy import check_files, run_files
+from deployer.cli.files import deployment_files, is_startable_name
 from deployer.cli.options import common_options, serving_options, settings_of
 from deployer.core.logger import get_logger
 from deployer.errors import ConfigError
@@ -38,8 +39,6 @@ def split_passthrough(argv: list[str] | None) -> tuple[list[str], list[str]]:
 
 def _classify_positionals(ctx: click.Context, args: tuple[str, ...]) -> list[str]:
     """OCL's rule for positional arguments; returns the files, sets the deployer name."""
-    from deployer.cli.files import deployment_files, is_startable_name
-
     settings = settings_of(ctx)
     files: list[str] = []
     for arg in args:

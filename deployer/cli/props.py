@@ -12,6 +12,7 @@ from typing import Any
 
 import click
 
+from deployer.cli.report import print_errors
 from deployer.errors import ConfigError
 from deployer.interface.properties import Property, PropertyBag
 from deployer.marshalling.files import file_format, read_property_file, write_property_file
@@ -24,7 +25,7 @@ def _guard(action: Callable[[], None]) -> None:
     try:
         action()
     except ConfigError as error:
-        click.echo(error.render(), err=True)
+        print_errors([error])
         raise click.exceptions.Exit(EXIT_PROBLEM) from None
 
 
@@ -75,8 +76,7 @@ def show_command(file: str) -> None:
 def validate_command(file: str) -> None:
     """Check FILE; print every problem as file:line:col: message, exit 1 if there is any."""
     problems = validate_file(file)
-    for problem in problems:
-        click.echo(problem.render(), err=True)
+    print_errors(problems)
     if problems:
         raise click.exceptions.Exit(EXIT_PROBLEM)
     click.echo(f"{file}: valid")

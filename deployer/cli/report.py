@@ -25,13 +25,9 @@ EXIT_DEPLOYMENT_ERROR = 1
 EXIT_USAGE = 2
 
 
-def render(error: ConfigError) -> str:
-    return error.render()
-
-
 def print_errors(errors: Iterable[ConfigError]) -> None:
     for error in errors:
-        click.echo(render(error), err=True)
+        click.echo(error.render(), err=True)
 
 
 def _log_file_handler() -> logging.FileHandler | None:

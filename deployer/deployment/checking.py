@@ -14,13 +14,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from deployer.deployment.files import apply_property_file
+from deployer.deployment.files import apply_property_file, in_context
 from deployer.deployment.model import ComponentSpec, ConnectionSpec, PortSpec
 from deployer.deployment.parser import parse_deployment
-from deployer.deployment.validate import relocate, validate_spec
+from deployer.deployment.validate import validate_spec
 from deployer.deployment.wiring import plan_connection
 from deployer.errors import ConfigError
 from deployer.interface.properties import PropertyBag, update_properties
+from deployer.marshalling.reading import with_location
 
 if TYPE_CHECKING:
     from deployer.deployment.deployment_component import DeploymentComponent
@@ -94,7 +95,7 @@ def _instance(
     try:
         return deployer.registry.create(comp.type, comp.name)
     except ConfigError as exc:
-        errors.append(relocate(exc, comp.location))
+        errors.append(with_location(exc, comp.location))
         return None
 
 
@@ -106,15 +107,12 @@ def _check_properties(comp: ComponentSpec, instance: TaskContext) -> list[Config
         try:
             update_properties(bag, comp.properties, raise_errors=True)
         except ConfigError as exc:
-            errors.append(relocate(exc, comp.location))
+            errors.append(with_location(exc, comp.location))
     for file in comp.property_files:
         try:
             apply_property_file(bag, file)
         except ConfigError as exc:
-            named = f" ({file.mode.value} '{file.written}' of '{comp.name}' at {file.location})"
-            errors.append(
-                type(exc)(exc.message + named, location=exc.location or file.location, hint=exc.hint)
-            )
+            errors.append(in_context(exc, file, comp.name))
     return errors
 
 

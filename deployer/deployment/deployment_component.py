@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import os
 import threading
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import NoReturn
@@ -34,7 +35,7 @@ from deployer.core.states import TaskState
 from deployer.deployment.activities import build_activity
 from deployer.deployment.dialects import DEFAULT_DIALECT, Dialect
 from deployer.deployment.failures import capture_failures
-from deployer.deployment.files import apply_property_file
+from deployer.deployment.files import apply_property_file, in_context
 from deployer.deployment.model import (
     EXISTING_COMPONENT_TYPES,
     ActivityKind,
@@ -45,20 +46,20 @@ from deployer.deployment.model import (
     Directive,
     DirectiveSpec,
     PortSpec,
-    PropertyFileSpec,
 )
 from deployer.deployment.operations import console_methods, install_orocos_names
 from deployer.deployment.parser import parse_deployment
 from deployer.deployment.plugins import ComponentRegistry
 from deployer.deployment.supervisor import Health, Supervisor
-from deployer.deployment.validate import relocate, validate_spec
+from deployer.deployment.validate import validate_spec
 from deployer.deployment.wiring import Link, plan_connection
-from deployer.errors import ConfigError, NameNotFoundError, SourceLocation
+from deployer.errors import ConfigError, NameNotFoundError
 from deployer.interface.connections import Connection, ConnPolicy, connect
 from deployer.interface.ports import Port
 from deployer.interface.properties import update_properties
 from deployer.interface.task_context import TaskContext
 from deployer.marshalling import operations as property_files
+from deployer.marshalling.reading import with_location
 
 #: names that mean "the deployer itself" in a component struct (OCL 2 also accepts ``this``)
 _SELF_NAMES = frozenset({"this"})
@@ -179,11 +180,14 @@ class DeploymentComponent(TaskContext):
     def get_component(self, name: str) -> TaskContext:
         component = self._lookup(name)
         if component is None:
-            raise NameNotFoundError(
-                f"no component '{name}' in this deployment",
-                hint=f"components: {', '.join(self._loaded) or '(none)'}",
-            )
+            raise self._not_found(name)
         return component
+
+    def _not_found(self, name: str) -> NameNotFoundError:
+        return NameNotFoundError(
+            f"no component '{name}' in this deployment",
+            hint=f"components: {', '.join(self._loaded) or '(none)'}",
+        )
 
     def _lookup(self, name: str) -> TaskContext | None:
         if name == self.name or name in _SELF_NAMES:
@@ -196,10 +200,7 @@ class DeploymentComponent(TaskContext):
     def _record(self, name: str) -> _Loaded:
         record = self._loaded.get(name)
         if record is None:
-            raise NameNotFoundError(
-                f"no component '{name}' in this deployment",
-                hint=f"components: {', '.join(self._loaded) or '(none)'}",
-            )
+            raise self._not_found(name)
         return record
 
     def status_line(self) -> str:
@@ -256,7 +257,7 @@ class DeploymentComponent(TaskContext):
                 else:
                     self.load_library(directive.value, directive.base_dir)
             except ConfigError as exc:
-                errors.append(relocate(exc, directive.location))
+                errors.append(with_location(exc, directive.location))
         return errors
 
     # -- one component at a time -----------------------------------------------------------------
@@ -546,7 +547,7 @@ class DeploymentComponent(TaskContext):
         try:
             component = self.registry.create(comp.type, comp.name)
         except ConfigError as exc:
-            self._fail([relocate(exc, comp.location)], _LOAD_FAILED)
+            self._fail([with_location(exc, comp.location)], _LOAD_FAILED)
         return self._adopt(component, comp, created=True, group=group)
 
     # -- configure ---------------------------------------------------------------------------------
@@ -657,7 +658,7 @@ class DeploymentComponent(TaskContext):
                 try:
                     built[name] = self._make_activity(record.component, spec, master)
                 except ConfigError as exc:
-                    self._fail([relocate(exc, spec.location)], _CONFIGURE_FAILED)
+                    self._fail([with_location(exc, spec.location)], _CONFIGURE_FAILED)
                 del pending[name]
                 progress = True
             if not progress:
@@ -678,7 +679,7 @@ class DeploymentComponent(TaskContext):
                 update_properties(component.properties(), spec.properties, raise_errors=True)
             except ConfigError as exc:
                 self._fail(
-                    [relocate(exc, spec.location)],
+                    [with_location(exc, spec.location)],
                     f"Failed to configure properties from main configuration file for component {spec.name}",
                 )
             self.log.info("Configured Properties of %s from main configuration file.", spec.name)
@@ -687,7 +688,7 @@ class DeploymentComponent(TaskContext):
                 apply_property_file(component.properties(), file)
             except ConfigError as exc:
                 self._fail(
-                    [_in_context(exc, file, spec.name)],
+                    [in_context(exc, file, spec.name)],
                     f"Failed to configure properties for component {spec.name}",
                 )
             record.properties_loaded = True
@@ -699,7 +700,7 @@ class DeploymentComponent(TaskContext):
             try:
                 component.provides(service)
             except ConfigError as exc:
-                self._fail([relocate(exc, where)], _CONFIGURE_FAILED)
+                self._fail([with_location(exc, where)], _CONFIGURE_FAILED)
         if activity is not None:
             if component.activity is not None:
                 self.log.info("Re-setting activity of %s", component.name)
@@ -778,13 +779,19 @@ class DeploymentComponent(TaskContext):
             self._realtime_prepared = False
 
     def shutdown(self, timeout: float = 5.0) -> bool:
-        """Stop, clean up (AutoSave) and unload everything, latest first, within ``timeout`` seconds."""
+        """Stop, clean up (AutoSave) and unload everything, latest first, within ``timeout`` seconds.
+
+        The time the supervisor takes to finish a restart in progress counts towards ``timeout``.
+        """
         self.errors = []
+        deadline = time.monotonic() + timeout
+        self._shutdown_step = "waiting for the supervisor to finish a restart"
         self.supervisor.stop(timeout)
         done = threading.Event()
         outcome: list[bool] = []
 
         def work() -> None:
+            self._shutdown_step = ""
             try:
                 with self._lock:
                     outcome.append(self.kick_out_all())
@@ -799,7 +806,7 @@ class DeploymentComponent(TaskContext):
 
         worker = threading.Thread(target=work, name=f"{self.name}-shutdown", daemon=True)
         worker.start()
-        if not done.wait(timeout):
+        if not done.wait(max(0.0, deadline - time.monotonic())):
             self._report(
                 ConfigError(
                     f"shutdown did not finish within {timeout:g} s: "
@@ -876,7 +883,7 @@ class DeploymentComponent(TaskContext):
         try:
             property_files.write_properties(record.component.properties(), file.path)
         except ConfigError as exc:
-            self._report(_in_context(exc, file, spec.name, "Failed to save properties for component"))
+            self._report(in_context(exc, file, spec.name, "Failed to save properties for component"))
             return False
         self.log.info("Saved Properties of %s to %s", spec.name, file.path)
         return True
@@ -945,7 +952,7 @@ class DeploymentComponent(TaskContext):
                 try:
                     property_files.update_properties(record.component.properties(), file.path)
                 except ConfigError as exc:
-                    self._report(_in_context(exc, file, record.spec.name))
+                    self._report(in_context(exc, file, record.spec.name))
                     ok = False
                 else:
                     self.log.info("Reloaded properties of %s from %s", record.spec.name, file.path)
@@ -994,17 +1001,6 @@ def _sched(value: int | str) -> int:
                 f"Unknown scheduler type: {value!r}; expected ORO_SCHED_RT or ORO_SCHED_OTHER"
             ) from None
     return int(value) if value in (0, 1) else ORO_SCHED_RT
-
-
-def _in_context(exc: ConfigError, file: PropertyFileSpec, component: str, what: str = "") -> ConfigError:
-    """A property-file error that also names the deployment entry that named the file."""
-    where = (
-        f" ({file.mode.value} '{file.written}' of '{component}' at {file.location})" if file.location else ""
-    )
-    prefix = f"{what} {component}: " if what else ""
-    return type(exc)(
-        f"{prefix}{exc.message}{where}", location=exc.location or SourceLocation(file.path), hint=exc.hint
-    )
 
 
 install_orocos_names(DeploymentComponent)

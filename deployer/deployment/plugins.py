@@ -75,6 +75,12 @@ def _task_context_class() -> type[TaskContext]:
     return TaskContext
 
 
+def _type_names(cls: type) -> tuple[str, ...]:
+    """The names ``cls`` itself was declared under; a subclass does not inherit its base's names."""
+    names: tuple[str, ...] | None = vars(cls).get(_TYPES_ATTR)
+    return names or (cls.__name__,)
+
+
 def _is_component_class(obj: object) -> bool:
     base = _task_context_class()
     return isinstance(obj, type) and issubclass(obj, base) and obj is not base
@@ -308,11 +314,10 @@ class ComponentRegistry:
                 return ModuleType(os.path.basename(real) or "folder")
             name = module_name or os.path.basename(real)
             spec = importlib.util.spec_from_file_location(name, init, submodule_search_locations=[real])
-            parent = os.path.dirname(real)
         else:
             name = module_name or os.path.splitext(os.path.basename(real))[0]
             spec = importlib.util.spec_from_file_location(name, real)
-            parent = os.path.dirname(real)
+        parent = os.path.dirname(real)
         if spec is None or spec.origin is None:
             return None
         existing = sys.modules.get(name)
@@ -350,7 +355,7 @@ class ComponentRegistry:
                         f"COMPONENTS of module '{module.__name__}' lists {cls!r}, "
                         "which is not a TaskContext subclass"
                     )
-                names = (key,) if key is not None else getattr(cls, _TYPES_ATTR, (cls.__name__,))
+                names = (key,) if key is not None else _type_names(cls)
                 pairs.extend((n, cls) for n in names)
         else:
             prefix = module.__name__ + "."
@@ -361,7 +366,7 @@ class ComponentRegistry:
                 owner = obj.__module__
                 if owner != module.__name__ and not (is_package and owner.startswith(prefix)):
                     continue
-                pairs.extend((n, obj) for n in getattr(obj, _TYPES_ATTR, (obj.__name__,)))
+                pairs.extend((n, obj) for n in _type_names(obj))
         for name, cls in pairs:
             self.register(name, cls)
         return [name for name, _ in pairs]

@@ -17,15 +17,9 @@ from deployer.deployment.model import ActivityKind, ComponentSpec, DeploymentSpe
 from deployer.deployment.plugins import ComponentRegistry
 from deployer.errors import ConfigError, NameNotFoundError, SourceLocation
 from deployer.interface.services import service_names
+from deployer.marshalling.reading import with_location
 
 _log = get_logger("Deployer")
-
-
-def relocate(error: ConfigError, location: SourceLocation | None) -> ConfigError:
-    """The same error placed at ``location`` (a registry error knows no file)."""
-    if error.location is not None or location is None:
-        return error
-    return type(error)(error.message, location=location, hint=error.hint)
 
 
 def _did_you_mean(name: str, choices: list[str]) -> str | None:
@@ -43,6 +37,7 @@ def validate_spec(
     errors: list[ConfigError] = []
     has_activity = dict(existing_activity or {})
     names = sorted(set(spec.components) | set(existing))
+    available = service_names()
     for comp in spec.components.values():
         _check_type(comp, registry, existing, errors)
         for peer in comp.peers:
@@ -67,7 +62,6 @@ def validate_spec(
                     + (" or from Python" if script.kind is ScriptKind.RUN else ""),
                 )
             )
-        available = service_names()
         for service, where in comp.services:
             if service not in available:
                 errors.append(
@@ -129,7 +123,7 @@ def _check_type(
         try:
             cls = registry.resolve(type_name)
         except ConfigError as exc:
-            errors.append(relocate(exc, where))
+            errors.append(with_location(exc, where))
             continue
         if first is None:
             first = (type_name, where, cls)

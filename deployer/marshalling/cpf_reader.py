@@ -13,19 +13,22 @@ from __future__ import annotations
 
 import os
 import re
-from typing import Any
-
-from lxml import etree
+from typing import TYPE_CHECKING, Any
 
 from deployer.errors import ConfigError, SourceLocation
 from deployer.interface.properties import BAG_TYPE, Property, PropertyBag
 from deployer.marshalling.cpf_scanner import scan_bytes
 from deployer.marshalling.reading import LOG, Problems, describe, gc_paused, simple_property
 
+if TYPE_CHECKING:
+    from lxml import etree
+
 _POSITION_SUFFIX = re.compile(r", line \d+, column \d+$")  # lxml repeats the position in its message
 
 
 def _parser(encoding: str | None) -> etree.XMLParser:
+    from lxml import etree  # on the first file the scanner does not take: start-up need not pay
+
     return etree.XMLParser(
         encoding=encoding,
         resolve_entities=False,
@@ -42,6 +45,8 @@ def parse_xml(data: bytes, path: str, encoding: str | None = None) -> etree._Ele
 
     ``encoding`` overrides the document's declaration (for text that was already decoded).
     """
+    from lxml import etree
+
     try:
         return etree.fromstring(data, _parser(encoding), base_url=path)
     except etree.XMLSyntaxError as exc:
@@ -145,18 +150,17 @@ def read_cpf_bytes(
 
     Files in the layout Orocos and we write go through a fast scanner; anything it does not
     recognise, including every error, is read again by lxml, which is the reference behaviour.
+    (A file the scanner reads has no problem to collect, so collecting readers use it too.)
     """
     with gc_paused():
-        if problems is None:
-            fast = scan_bytes(data, path, encoding)
-            if fast is not None:
-                return fast
-            problems = Problems()
-        return _read_tree(data, path, problems, encoding)
+        fast = scan_bytes(data, path, encoding)
+        if fast is not None:
+            return fast
+        return read_root(parse_xml(data, path, encoding), path, Problems() if problems is None else problems)
 
 
-def _read_tree(data: bytes, path: str, problems: Problems, encoding: str | None) -> PropertyBag:
-    root = parse_xml(data, path, encoding)
+def read_root(root: etree._Element, path: str, problems: Problems) -> PropertyBag:
+    """The bag of a parsed CPF document (see :func:`parse_xml`)."""
     reader = _TreeReader(path, problems)
     bag = PropertyBag()
     if root.tag != "properties":

@@ -110,7 +110,9 @@ def update_file(source: PropertyBag, path: PathLike) -> None:
 
 def write_property(source: PropertyBag, name: str, path: PathLike) -> None:
     _require(source, name, "the component", path)
-    file_bag = _existing(path) or PropertyBag()
+    file_bag = _existing(path)
+    if file_bag is None:
+        file_bag = PropertyBag()
     mine = _source(source, file_bag)
     _apply(path, lambda: bags.update_property(file_bag, mine, name, raise_errors=True))
     write_property_file(file_bag, path)

@@ -159,8 +159,8 @@ def simple_property(
     return _trusted(name, parsed, info, description, location)
 
 
-def with_location(error: ConfigError, location: SourceLocation) -> ConfigError:
+def with_location(error: ConfigError, location: SourceLocation | None) -> ConfigError:
     """The same error (same class), placed at ``location`` if it had no place of its own."""
-    if error.location is not None:
+    if error.location is not None or location is None:
         return error
     return type(error)(error.message, location=location, hint=error.hint)

@@ -5,7 +5,7 @@ Two spellings of one API, for two kinds of caller:
 * Python code uses the snake_case methods (``load_properties(file)``...).  They raise a
   :class:`~deployer.errors.ConfigError` that names file:line and what to do, and return None.
 * Scripts and the console use the Orocos names (``loadProperties(file)``...).  As in Orocos they
-  return True or False; a failure is logged (logger ``deployer.marshalling``) with the same
+  return True or False; a failure is logged (logger ``rtt.marshalling``) with the same
   message the exception would carry, and nothing is raised.
 
 Either way a failed operation changes nothing: no property value, no file.  The Orocos names are

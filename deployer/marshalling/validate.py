@@ -17,15 +17,16 @@ import re
 from collections.abc import Iterable
 from functools import lru_cache
 from pathlib import Path
-from typing import cast
-
-from lxml import etree
+from typing import TYPE_CHECKING, cast
 
 from deployer.errors import ConfigError, SourceLocation
-from deployer.marshalling.cpf_reader import parse_xml, read_bytes, read_cpf_bytes
+from deployer.marshalling.cpf_reader import parse_xml, read_bytes, read_root
 from deployer.marshalling.files import file_format
 from deployer.marshalling.reading import Problems
 from deployer.marshalling.yaml_format import read_yaml
+
+if TYPE_CHECKING:
+    from lxml import etree
 
 SCHEMA_PATH = Path(__file__).resolve().parents[1] / "schemas" / "cpf.xsd"
 
@@ -36,6 +37,8 @@ _ELEMENT_IN_MESSAGE = re.compile(r"Element '([^']+)'")
 
 @lru_cache(maxsize=1)
 def _schema() -> etree.XMLSchema:
+    from lxml import etree  # imported on the first validation, not at start-up
+
     try:
         return etree.XMLSchema(etree.parse(str(SCHEMA_PATH)))
     except (OSError, etree.XMLSchemaParseError) as exc:
@@ -70,7 +73,7 @@ def validate_file(path: str | os.PathLike[str]) -> list[ConfigError]:
         root = parse_xml(data, name)
     except ConfigError as exc:
         return [exc, *problems.items]
-    read_cpf_bytes(data, name, problems)
+    read_root(root, name, problems)
     # Where the reader has something to say about a line, its message is the more precise one.
     taken = {p.location.line for p in problems.items if p.location is not None}
     seen: set[tuple[int, str]] = set()

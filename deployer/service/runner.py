@@ -149,12 +149,15 @@ class Runner:
             _log.exception("the deployment health check raised")
             return HealthReport(False, f"health check raised {type(exc).__name__}: {exc}")
 
-    def _status_text(self) -> str:
+    def _status_line(self) -> str:
         try:
-            line = self.deployment.status_line()
+            return self.deployment.status_line()
         except Exception:
             _log.exception("status_line() raised")
-            line = "status unknown"
+            return "status unknown"
+
+    def _status_text(self) -> str:
+        line = self._status_line()
         if self.watchdog.withheld_reason:
             line = f"{line} | unhealthy: {self.watchdog.withheld_reason}"
         return line
@@ -256,7 +259,7 @@ class Runner:
             if errors:
                 self.report_errors(errors)
             _log.error("reload failed; the deployment keeps running with its current values")
-        status = self.deployment.status_line() + ("" if ok else " | last reload failed")
+        status = self._status_line() + ("" if ok else " | last reload failed")
         self._status = status
         self.notifier.ready(status=status)
         return ok
@@ -291,10 +294,7 @@ class Runner:
         if worker.is_alive():
             self.hung = True
             where = stuck_at(worker)
-            try:
-                states = self.deployment.status_line()
-            except Exception:
-                states = "?"
+            states = self._status_line()
             self.report_errors(
                 [
                     ConfigError(

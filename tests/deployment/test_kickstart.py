@@ -311,6 +311,33 @@ def test_shutdown_is_bounded_and_names_the_step_it_is_stuck_in(write: Writer) ->
         Stuck.release.set()
 
 
+def test_the_supervisor_finishing_a_restart_counts_towards_the_shutdown_timeout(write: Writer) -> None:
+    """Real threads: a supervisor that needs the whole timeout leaves none for a stuck stop_hook."""
+    import time
+
+    from deployer.deployment import Supervisor
+    from tests.deployment.sample_components import Stuck
+
+    class SlowToStop(Supervisor):
+        def stop(self, timeout: float = 5.0) -> None:
+            time.sleep(timeout)  # as when joining a thread busy in a restart
+            super().stop(timeout)
+
+    deployer = DeploymentComponent(
+        registry=ComponentRegistry(), prepare_realtime=False, supervisor=SlowToStop(threaded=False)
+    )
+    Stuck.release.clear()
+    path = write("app.xml", sensor_xml() + component("X", "Stuck", slave(), flags()))
+    assert deployer.kick_start(str(path))
+    try:
+        began = time.monotonic()
+        assert deployer.shutdown(timeout=1.0) is False
+        assert time.monotonic() - began < 1.8  # not 1 s for the supervisor and 1 s more for the rest
+        assert deployer.errors[0].message.startswith("shutdown did not finish within 1 s: stuck ")
+    finally:
+        Stuck.release.set()
+
+
 def test_a_master_may_come_after_its_slave_in_the_file(deployer: DeploymentComponent, write: Writer) -> None:
     slave_of_m = (
         '<struct name="Activity" type="SlaveActivity"><simple name="Master" type="string"><value>M</value>'

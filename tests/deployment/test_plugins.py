@@ -116,6 +116,27 @@ def test_a_components_table_names_exactly_what_is_registered(tmp_path: Path) -> 
     assert registry.type_names() == ["Acme::Sensor", "Acme::Sink"]
 
 
+def test_a_subclass_of_a_named_type_keeps_its_own_name_and_leaves_the_base_its_names(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    (tmp_path / "family.py").write_text(
+        "from deployer import TaskContext\n"
+        "from deployer.deployment import component_type\n"
+        "@component_type('Acme::Gripper')\n"
+        "class Gripper(TaskContext):\n"
+        "    pass\n"
+        "class SoftGripper(Gripper):\n"
+        "    pass\n"
+    )
+    registry = ComponentRegistry(entry_points_group=None)
+    with caplog.at_level(logging.WARNING, logger="rtt.ComponentLoader"):
+        registry.import_("family.py", base_dir=str(tmp_path))
+    types = registry.types()
+    assert list(types) == ["Acme::Gripper", "SoftGripper"]
+    assert types["Acme::Gripper"].__name__ == "Gripper"
+    assert "now means" not in caplog.text
+
+
 def test_a_module_that_fails_to_import_is_a_clear_error(tmp_path: Path) -> None:
     (tmp_path / "bad_parts.py").write_text("raise RuntimeError('no such robot')\n")
     registry = ComponentRegistry(entry_points_group=None)

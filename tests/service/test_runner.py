@@ -169,3 +169,18 @@ def test_a_hung_shutdown_gives_up_in_time_and_names_the_hook(listener: NotifyLis
         assert "Plant[R] Controller[R]" in reported[0]
     finally:
         release.set()
+
+
+def test_a_status_line_that_raises_during_a_reload_does_not_end_the_service(listener: NotifyListener) -> None:
+    class BrokenStatus(FakeDeployment):
+        def status_line(self) -> str:
+            if "reload" in self.calls:
+                raise RuntimeError("state table torn")
+            return super().status_line()
+
+    dep = BrokenStatus()
+    runner, _ = _runner(dep, listener, duration=30)
+    assert runner.reload() is True
+    assert listener.wait_for(lambda m: m.get("READY") == "1").get("STATUS") == "status unknown"
+    assert dep.calls == ["reload"]
+    runner.inbox.close()

@@ -219,10 +219,6 @@ class ExecutionEngine:
             task._finalize()
         self.state = EngineState.Stopped
 
-    # The names the lead's first cut used; activities written against them keep working.
-    on_start = initialize
-    on_stop = finalize
-
     def _start_contexts(self, target: EngineState) -> bool:
         """Run start_hook (or activate_hook) of every task; all or none end up in the target state."""
         from_active = self.state is EngineState.Active
@@ -285,8 +281,10 @@ class ExecutionEngine:
             elif state is _S.RunTimeError:
                 task._run_error_hook()
             if task._state is _S.FatalError and task._in_run:
-                if act is not None:
-                    act.stop()  # runs finalize(): every stop_hook
+                # stop() runs finalize(), every stop_hook.  It is refused while another thread
+                # holds the activity (a start() whose first step this is): ask for another step.
+                if act is not None and not act.stop():
+                    self.request_fatal_handling()
                 return
             if act is not None and not act._running:
                 return

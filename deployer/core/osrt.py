@@ -60,6 +60,17 @@ def cpus_of_mask(mask: int) -> set[int]:
     return {cpu for cpu in range(count) if mask >> cpu & 1}
 
 
+def pinned_cpus(mask: int | None) -> frozenset[int] | None:
+    """The existing CPUs a mask restricts a thread to (maybe none); None if it does not restrict.
+
+    No mask, 0 and ~0 all mean "every CPU", as in RTT.  The one reading of a mask for the thread
+    that applies it, the timers that group by it and the checks that refuse it.
+    """
+    if mask is None or mask in (0, ~0):
+        return None
+    return frozenset(cpus_of_mask(mask))
+
+
 def reset_refusal_warnings() -> None:
     """Forget which refusals were reported (tests; a deployer reloading its configuration)."""
     with _warn_lock:
@@ -117,9 +128,8 @@ def apply_thread_settings(settings: ThreadSettings, label: str) -> ThreadSetting
                 "/etc/security/limits.conf rtprio) to get real-time scheduling.",
             )
             scheduler, priority = ORO_SCHED_OTHER, 0
-    # 0 and ~0 both mean "every CPU", as in RTT
-    if settings.cpu_affinity is not None and settings.cpu_affinity not in (0, ~0):
-        cpus = cpus_of_mask(settings.cpu_affinity)
+    cpus = pinned_cpus(settings.cpu_affinity)
+    if cpus is not None:
         if not cpus:
             _warn_once(
                 f"cpu:{settings.cpu_affinity}",

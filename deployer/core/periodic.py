@@ -36,7 +36,13 @@ from typing import TYPE_CHECKING, Any
 from deployer.core.activity import Activity
 from deployer.core.clock import REAL_CLOCK, Clock, ManualClock, _ManualTimer
 from deployer.core.logger import get_logger
-from deployer.core.osrt import ORO_SCHED_OTHER, ThreadSettings, apply_thread_settings, cpus_of_mask
+from deployer.core.osrt import (
+    ORO_SCHED_OTHER,
+    ThreadSettings,
+    apply_thread_settings,
+    cpus_of_mask,
+    pinned_cpus,
+)
 
 if TYPE_CHECKING:
     from deployer.core.engine import ExecutionEngine
@@ -100,28 +106,6 @@ class ActivityStats:
     def mean_step_time(self) -> float:
         return self.total_step_time / self.cycles if self.cycles else 0.0
 
-    def record_wake(self, now: float, deadline: float) -> None:
-        """Account one step that began at ``now`` for ``deadline`` (the timer inlines this)."""
-        late = now - deadline
-        if late < 0.0:
-            late = 0.0
-        self.cycles += 1
-        self.total_lateness += late
-        if late > self.max_lateness:
-            self.max_lateness = late
-        last = self.last_wake
-        if last is None:
-            self.first_wake = now
-        else:
-            period = now - last
-            if period > self.max_period:
-                self.max_period = period
-            if period < self.min_period:
-                self.min_period = period
-        self.last_wake = now
-        if self.lateness_samples is not None:
-            self.lateness_samples.append(late)
-
     def as_dict(self) -> dict[str, float | int]:
         return {
             "cycles": self.cycles,
@@ -161,12 +145,10 @@ def timer_threads() -> list[TimerThread]:
 
 
 def _cpu_set(mask: int | None) -> frozenset[int] | None:
-    """None when the mask means "any CPU" (absent, ~0, or every existing CPU)."""
-    if mask is None or mask == ~0:
-        return None
-    cpus = frozenset(cpus_of_mask(mask))
-    everything = frozenset(cpus_of_mask(~0))
-    return None if cpus == everything else cpus
+    """The group key's CPU set: None for every mask that runs on any CPU (no restriction, every
+    existing CPU, or none of them: the thread then runs on all, with a warning)."""
+    cpus = pinned_cpus(mask)
+    return None if not cpus or cpus == cpus_of_mask(~0) else cpus
 
 
 class TimerThread:
@@ -322,7 +304,7 @@ class TimerThread:
             if engine is None:
                 continue
             st = member.stats
-            # ActivityStats.record_wake, inlined: the call costs ~3% of the per-member tick
+            # ActivityStats are kept here, inline: a method call costs ~3% of the per-member tick
             late = t - deadline
             if late < 0.0:
                 late = 0.0
@@ -431,8 +413,8 @@ class PeriodicActivity(Activity):
     """``PeriodicActivity(priority, period, engine)`` as in RTT 1.6, stepped by a :class:`TimerThread`.
 
     Unlike 1.6 (whose two-argument constructor asked for ORO_SCHED_RT), the scheduler defaults to
-    ORO_SCHED_OTHER: a Python process should opt in to SCHED_FIFO.  ``trigger()`` returns False, as
-    in 1.6: a periodic activity steps on time only.
+    ORO_SCHED_OTHER: a Python process should opt in to SCHED_FIFO.  ``trigger()`` returns False (the
+    base class's answer), as in 1.6: a periodic activity steps on time only.
     """
 
     def __init__(
@@ -466,9 +448,6 @@ class PeriodicActivity(Activity):
         timer = self._timer
         return timer.obtained if timer is not None else None
 
-    def trigger(self) -> bool:
-        return False
-
     def is_in_thread(self) -> bool:
         timer = self._timer
         return timer is not None and timer.in_thread()
@@ -476,9 +455,6 @@ class PeriodicActivity(Activity):
     def thread_alive(self) -> bool | None:
         timer = self.timer_thread
         return None if timer is None else timer.thread_alive()
-
-    def describe(self) -> str:
-        return f"PeriodicActivity(period={self.period:g}s, priority={self.priority})"
 
     def _before_start(self) -> None:
         self.stats = ActivityStats()

@@ -123,15 +123,19 @@ class TaskCore:
         return self._engine.activity
 
     def set_activity(self, activity: Activity | None) -> bool:
-        """Attach an activity to this component's engine; refused while it runs."""
+        """Attach an activity to this component's engine; refused while either runs.
+
+        ``activity.run`` detaches the previous activity itself, and only once it accepted, so a
+        refused change leaves the component with the activity it had.
+        """
         current = self._engine.activity
         if current is not None and current.is_running():
             self.log.error("cannot change the activity of %s while it is running; stop it first", self.name)
             return False
-        if current is not None and current is not activity:
-            current.run(None)
         if activity is not None:
             return activity.run(self._engine)
+        if current is not None:
+            current.run(None)
         return True
 
     # -- listeners ------------------------------------------------------------------------
@@ -224,19 +228,22 @@ class TaskCore:
             self.log.exception("%s.%s() raised; the transition is refused", self.name, hook_name)
             return False
 
+    def _hook_raised(self, hook_name: str) -> None:
+        """In an ``except`` block: a hook after which the state cannot be trusted raised."""
+        self.log.exception("%s.%s() raised; entering FatalError", self.name, hook_name)
+        self._set_state(_S.FatalError)
+
     def _run_update_hook(self) -> None:
         try:
             self.update_hook()
         except Exception:
-            self.log.exception("%s.update_hook() raised; entering FatalError", self.name)
-            self._set_state(_S.FatalError)
+            self._hook_raised("update_hook")
 
     def _run_error_hook(self) -> None:
         try:
             self.error_hook()
         except Exception:
-            self.log.exception("%s.error_hook() raised; entering FatalError", self.name)
-            self._set_state(_S.FatalError)
+            self._hook_raised("error_hook")
 
     def _finalize(self) -> None:
         """The engine no longer steps this task: stop_hook, then Stopped unless in FatalError."""
@@ -246,9 +253,8 @@ class TaskCore:
         try:
             self.stop_hook()
         except Exception:
-            self.log.exception("%s.stop_hook() raised; entering FatalError", self.name)
             self._stop_failed = True
-            self._set_state(_S.FatalError)
+            self._hook_raised("stop_hook")
             return
         if self._state is not _S.FatalError:
             self._set_state(_S.Stopped)
@@ -293,8 +299,7 @@ class TaskCore:
             try:
                 self.cleanup_hook()
             except Exception:
-                self.log.exception("%s.cleanup_hook() raised; entering FatalError", self.name)
-                self._set_state(_S.FatalError)
+                self._hook_raised("cleanup_hook")
                 return False
             self._warnings = 0
             self._errors = 0

@@ -138,7 +138,10 @@ class CommandDispatch:
                 self._check_condition()
             if self.status in _FINAL:
                 return self.status is _S.Done
-            wait_for = _CONDITION_POLL if self.status is _S.Valid else -1.0  # -1: no timeout
+            # A condition may come to hold without another receiver step; poll it from the moment
+            # the command is Valid, which may happen while this thread sleeps (hence not only when
+            # Valid now).  Without a condition, Valid is Done at once and the release wakes us.
+            wait_for = -1.0 if self.command._condition is _always else _CONDITION_POLL  # -1: no timeout
             if deadline is not None:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:

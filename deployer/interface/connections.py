@@ -212,7 +212,6 @@ def _field_value(field: dataclasses.Field[Any], value: object, where: SourceLoca
     )
 
 
-
 @dataclass(frozen=True, eq=False)
 class ConnPolicyType(StructType):
     """``ConnPolicy`` as a registered struct type, so console and script members can take one.
@@ -253,11 +252,11 @@ def _register_conn_policy() -> TypeInfo:
 
 CONN_POLICY_TYPE: TypeInfo = _register_conn_policy()
 
+
 def legacy_policy(writer: Port | None) -> ConnPolicy:
     """The policy an RTT 1.x connection gets: a shared buffer sized by the writer, initialised."""
-    size = getattr(writer, "buffer_size", 0) if writer is not None else 0
     if writer is not None and writer.model == "buffer":
-        return ConnPolicy(BUFFER, max(1, size), init=True, buffer_policy=SHARED)
+        return ConnPolicy(BUFFER, max(1, writer.buffer_size), init=True, buffer_policy=SHARED)
     return ConnPolicy(DATA, init=True, buffer_policy=SHARED)
 
 

@@ -35,6 +35,7 @@ from deployer.interface.members import (
     Parameter,
     checked_caller,
     convert_arguments,
+    signature_line,
     type_for,
 )
 
@@ -104,15 +105,21 @@ class Event(Member):
             info = type_for(annotation, f"event {label_text!r}, argument {arg_name!r}")
             params.append(Parameter(arg_name, info))
             arguments.append(Argument(arg_name, info.name, doc))
-        self.name = name or ""
+        self._setup(name or "", description, tuple(arguments), tuple(params))
+
+    def _setup(
+        self, name: str, description: str, arguments: tuple[Argument, ...], parameters: tuple[Parameter, ...]
+    ) -> None:
+        """The state of an event with a resolved signature and no subscribers (new, or a clone)."""
+        self.name = name
         self.description = description
-        self._arguments: tuple[Argument, ...] = tuple(arguments)
+        self._arguments = arguments
         self.owner: TaskContext | None = None
-        self._parameters = tuple(params)
-        self._label = Label(self.name)
+        self._parameters = parameters
+        self._label = Label(name)
         self._fires: tuple[Callback, ...] = ()
         self._lock = threading.Lock()
-        self._emit_checked = checked_caller(self._label, self._parameters, self._fire, self.signature_text())
+        self._emit_checked = checked_caller(self._label, parameters, self._fire, self.signature_text())
 
     # -- introspection ---------------------------------------------------------------------
     @property
@@ -128,8 +135,7 @@ class Event(Member):
         return VOID
 
     def signature_text(self) -> str:
-        inner = ", ".join(f"{a.type_name} {a.name}" for a in self.arguments)
-        return f"{VOID} {self.name}( {inner} )"
+        return signature_line(VOID, self.name, self._arguments)
 
     def ready(self) -> bool:
         return True
@@ -137,15 +143,8 @@ class Event(Member):
     def clone(self, name: str | None = None) -> Event:
         """A new event with this one's signature and no subscribers (what each component gets)."""
         twin = Event.__new__(Event)
-        twin.name = name if name is not None else self.name
-        twin.description = self.description
-        twin._arguments = self._arguments
-        twin.owner = None
-        twin._parameters = self._parameters
-        twin._label = Label(twin.name)
-        twin._fires = ()
-        twin._lock = threading.Lock()
-        twin._emit_checked = checked_caller(twin._label, twin._parameters, twin._fire, twin.signature_text())
+        twin_name = name if name is not None else self.name
+        twin._setup(twin_name, self.description, self._arguments, self._parameters)
         return twin
 
     # -- emitting ----------------------------------------------------------------------------

@@ -23,7 +23,7 @@ import keyword
 import threading
 import types as types_
 import typing
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar, Generic, TypeVar
 
@@ -64,9 +64,13 @@ class MemberInfo:
     direction: str | None = None
 
     def signature(self) -> str:
-        """``bool the_command( string the_arg )``, the 1.6 console's spelling."""
-        args = ", ".join(f"{a.type_name} {a.name}" for a in self.arguments)
-        return f"{self.return_type or self.type_name} {self.name}( {args} )"
+        return signature_line(self.return_type or self.type_name, self.name, self.arguments)
+
+
+def signature_line(return_name: str, name: str, arguments: Iterable[Argument]) -> str:
+    """``bool the_command( string the_arg )``: the 1.6 console's spelling, for every kind of member."""
+    inner = ", ".join(f"{a.type_name} {a.name}" for a in arguments)
+    return f"{return_name} {name}( {inner} )"
 
 
 class Member:

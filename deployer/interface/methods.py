@@ -30,6 +30,7 @@ from deployer.interface.members import (
     checked_caller,
     convert_arguments,
     read_signature,
+    signature_line,
 )
 
 if TYPE_CHECKING:
@@ -38,8 +39,7 @@ if TYPE_CHECKING:
 
 def signature_text(name: str, signature: Signature, arguments: Sequence[Argument] | None = None) -> str:
     args = arguments if arguments is not None else signature.arguments({})
-    inner = ", ".join(f"{a.type_name} {a.name}" for a in args)
-    return f"{signature.return_name} {name}( {inner} )"
+    return signature_line(signature.return_name, name, args)
 
 
 class Method(functools.partial[Any], Member):

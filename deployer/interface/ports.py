@@ -265,7 +265,7 @@ class Port(TypedMember):
         self._queue = _EMPTY_QUEUE
         self._last: Any = _UNSET
         self._seen: tuple[Any] = _NOT_SEEN
-        self._seen_by: dict[int, tuple[Any]] = {}
+        self._seen_by: dict[DataSlot, tuple[Any]] = {}  # the general read path's _seen, per slot
         self.buffer_size = 0
         # writer fast paths (see _refresh): a data slot to store into, or a queue to append to
         self._sink: DataSlot | None = None
@@ -836,6 +836,15 @@ class InputPort(Port):
         return connect(other, self, policy)
 
     def _refresh_reader(self, conns: tuple[Connection, ...]) -> None:
+        # What was read survives the change: the inline path's sample joins the per-slot record
+        # (read again through any path it is OldData) and becomes the last value read.
+        seen_by = self._seen_by
+        inline = self._source_or_none
+        if inline is not None and self._seen is not seen_by.get(inline, _NOT_SEEN):
+            seen_by[inline] = self._seen
+            self._last = self._seen[0]
+        slots = {c._slot for c in conns if not c.buffered}
+        self._seen_by = seen_by = {slot: seen for slot, seen in seen_by.items() if slot in slots}
         self._source_or_none = None
         if not conns:
             self._reader = self._read_nothing
@@ -846,7 +855,9 @@ class InputPort(Port):
             self._queue = queue if queue is not None else _EMPTY_QUEUE
             self._reader = self._read_buffer
         else:
-            self._source_or_none = conns[0]._slot
+            slot = conns[0]._slot
+            self._seen = seen_by.get(slot, _NOT_SEEN)
+            self._source_or_none = slot
 
     def _read_nothing(self) -> tuple[FlowStatus, Any]:
         last = self._last
@@ -878,9 +889,10 @@ class InputPort(Port):
                     self._last = value
                     return NewData, value
             else:
-                sample = conn._slot.sample
-                if sample is not None and sample is not seen_by.get(id(conn)):
-                    seen_by[id(conn)] = sample
+                slot = conn._slot
+                sample = slot.sample
+                if sample is not None and sample is not seen_by.get(slot):
+                    seen_by[slot] = sample
                     self._last = sample[0]
                     return NewData, sample[0]
         return self._read_nothing()

@@ -130,10 +130,7 @@ class Property(Generic[T]):
 
     @value.setter
     def value(self, value: T) -> None:
-        try:
-            self._value = self._convert(value)
-        except TypeMismatchError as exc:
-            raise self._named(exc) from None
+        self.set(value)
 
     def get(self) -> T:
         return self._value

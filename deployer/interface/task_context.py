@@ -140,9 +140,10 @@ class TaskContext(TaskCore):
         """Add a reading port whose new samples wake this component's engine."""
         if not port.can_read:
             raise ConfigError(f"port {port.full_name}: only a port that reads can be an event port")
-        port.event = True
         self.add_port(port, description)
-        for conn in port.connections():
+        # Only once added: a refused port is left as it was.  Clones are event ports too.
+        port.event = port._settings["event"] = True
+        for conn in port.connections():  # its connections' writers now wake this engine
             conn._refresh()
         return port
 
@@ -235,7 +236,7 @@ class TaskContext(TaskCore):
             if other is None:
                 continue
             try:
-                conn = port.connect_to(other)
+                port.connect_to(other)
             except ConfigError as exc:
                 self.log.error(
                     "could not connect port %s to peer %s: %s", port.full_name, peer.name, exc.message
@@ -243,7 +244,6 @@ class TaskContext(TaskCore):
                 ok = False
                 continue
             self.log.info("Connected Port %s to peer Task %s.", port.name, peer.name)
-            del conn
         return ok
 
     def connect_port(

@@ -118,6 +118,28 @@ def test_fatal_in_update_hook_stops_the_thread() -> None:
     assert task.calls == ["start", "update"]
 
 
+def test_fatal_in_the_first_step_during_start_still_stops_the_activity() -> None:
+    """The first step may run before start() returns; its FatalError must not be left unhandled."""
+    failed = threading.Event()
+    stopped = threading.Event()
+
+    class SlowStart(NonPeriodicActivity):
+        def _start_impl(self) -> bool:
+            ok = super()._start_impl()
+            assert failed.wait(WAIT)  # the first step fails while start() still holds the activity
+            return ok
+
+    task = Recorder("early-fatal")
+    task.raise_in.add("update")
+    task.add_state_listener(lambda t, old, new: failed.set() if new is TaskState.FatalError else None)
+    task.stop_hook = lambda: stopped.set()  # type: ignore[method-assign]
+    act = SlowStart(0, task.engine)
+    assert task.start()
+    assert stopped.wait(WAIT), "the FatalError of the first step was never handled"
+    act._before_start()  # joins the thread
+    assert not act.is_running() and task.state is TaskState.FatalError
+
+
 def test_thread_alive_tells_a_supervisor_whether_the_thread_runs() -> None:
     task = Recorder("t")
     act = NonPeriodicActivity(engine=task.engine)

@@ -230,14 +230,17 @@ def test_unshared_and_keyed_timers() -> None:
     act_c = PeriodicActivity(6, P, c.engine, clock=clock)  # another priority: another timer
     d = Recorder("d")
     act_d = PeriodicActivity(0, P, d.engine, clock=clock, cpu_affinity=~0)  # "any CPU" = no affinity
-    for task in (a, b, c, d):
+    e = Recorder("e")
+    act_e = PeriodicActivity(0, P, e.engine, clock=clock, cpu_affinity=0)  # 0 means any CPU too
+    for task in (a, b, c, d, e):
         task.start()
     assert act_b.timer_thread is not act_a.timer_thread
     assert act_c.timer_thread is not act_a.timer_thread
     assert act_d.timer_thread is act_a.timer_thread
+    assert act_e.timer_thread is act_a.timer_thread
     assert act_b.timer_thread.name == "b" and not act_b.timer_thread.shared  # type: ignore[union-attr]
     assert len(timer_threads()) == 3
-    for task in (a, b, c, d):
+    for task in (a, b, c, d, e):
         task.stop()
 
 

@@ -215,6 +215,15 @@ def test_set_activity_refused_while_running() -> None:
     assert task.set_activity(other) and task.activity is other and act.engine is None
 
 
+def test_a_refused_activity_change_keeps_the_current_activity() -> None:
+    _, busy = running()  # an activity that runs for another component
+    task = Recorder("t")
+    mine = SlaveActivity(engine=task.engine)
+    assert task.set_activity(busy) is False
+    assert task.activity is mine and mine.engine is task.engine
+    assert task.set_activity(None) and task.activity is None and mine.engine is None
+
+
 def test_lifecycle_operation_table_names_real_methods() -> None:
     task = Recorder()
     for op in LIFECYCLE_OPERATIONS:

@@ -282,6 +282,39 @@ def test_notify_is_called_when_finished():
     assert refused.status is S.NotAccepted and finished == ["done", "refused"]
 
 
+def test_wait_sees_a_condition_that_holds_after_the_receivers_last_step():
+    """A waiter that began while the command was queued still polls the condition once it is Valid."""
+
+    class SpyLock:
+        def __init__(self, lock: threading.Lock) -> None:
+            self.lock = lock
+            self.waiting = threading.Event()
+
+        def acquire(self, blocking: bool = True, timeout: float = -1) -> bool:
+            self.waiting.set()
+            return self.lock.acquire(blocking, timeout)
+
+        def release(self) -> None:
+            self.lock.release()
+
+    m = Mover()
+    act = running(m)
+    d = m.commands().get("goto")(2.0)
+    spy = SpyLock(d._done_lock)
+    d._done_lock = spy  # type: ignore[assignment]
+    results: list[bool] = []
+    waiter = threading.Thread(target=lambda: results.append(d.wait()), daemon=True)
+    waiter.start()
+    assert spy.waiting.wait(10.0)  # the waiter sleeps while the command is only Accepted
+    act.execute()  # executed and Valid; position 1.0, not reached
+    assert status(d) is S.Valid
+    m.position = 2.0  # the condition holds now, and the receiver is not stepped again
+    waiter.join(10.0)
+    if waiter.is_alive():
+        d._finish(S.Done)  # release the stuck waiter before failing
+    assert results == [True]
+
+
 def test_wait_times_out():
     m = Mover()
     running(m)  # a slave activity nobody steps

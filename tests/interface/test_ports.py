@@ -213,6 +213,22 @@ def test_every_input_to_every_output_2x_style():
     assert connect(o1, i1, policy) in o1.connections()  # connecting again changes nothing
 
 
+def test_a_sample_read_once_stays_read_when_the_connections_change():
+    a, b = OutputPort(int, "a"), OutputPort(int, "b")
+    inp = InputPort(int, "i")
+    connect(a, inp)
+    a.write(1)
+    assert inp.read() == (NewData, 1)
+    second = connect(b, inp, ConnPolicy.data(init=True))  # one connection -> several
+    assert inp.read() == (OldData, 1)
+    a.write(3)
+    assert inp.read() == (NewData, 3)
+    second.leave(inp)  # several -> one
+    assert inp.read() == (OldData, 3)
+    inp.disconnect()  # one -> none: a sample did arrive, so it is not NoData
+    assert inp.read() == (OldData, 3)
+
+
 def test_an_output_can_feed_connections_of_different_policies():
     out = OutputPort(float, "o")
     latest, log = InputPort(float, "latest"), InputPort(float, "log")
@@ -374,6 +390,17 @@ def test_an_event_port_wakes_its_non_periodic_component():
     finally:
         reactor.stop()
     assert values[-1] == 4.0
+
+
+def test_add_event_port_changes_the_port_only_when_it_is_added():
+    tc = TaskContext("tc")
+    tc.add_port(InputPort(float, "inp"))
+    taken = InputPort(float, "inp")
+    with pytest.raises(ConfigError, match="already has a port named 'inp'"):
+        tc.add_event_port(taken)
+    assert not taken.event  # refused: left as it was
+    port = tc.add_event_port(InputPort(float, "other"))
+    assert port.event and port.clone().event
 
 
 def test_declared_ports_are_per_component_clones():

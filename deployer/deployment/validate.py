@@ -12,7 +12,7 @@ import os
 from collections.abc import Mapping
 
 from deployer.core.logger import get_logger
-from deployer.core.osrt import cpus_of_mask
+from deployer.core.osrt import pinned_cpus
 from deployer.deployment.model import ActivityKind, ComponentSpec, DeploymentSpec, ScriptKind
 from deployer.deployment.plugins import ComponentRegistry
 from deployer.errors import ConfigError, NameNotFoundError, SourceLocation
@@ -159,7 +159,7 @@ def _check_activity(
         )
         return
     mask = act.cpu_affinity
-    if mask is not None and mask not in (0, ~0) and not cpus_of_mask(mask):
+    if mask is not None and pinned_cpus(mask) == frozenset():
         count = os.cpu_count() or 1
         errors.append(
             ConfigError(

@@ -40,10 +40,9 @@ from deployer.core.logger import get_logger
 from deployer.core.states import TaskState
 from deployer.errors import ConfigError
 from deployer.interface.members import (
-    Argument,
     Label,
-    Member,
     Signature,
+    SignedMember,
     checked_caller,
     convert_arguments,
     read_signature,
@@ -314,7 +313,7 @@ def _always(args: tuple[Any, ...]) -> bool:
     return True
 
 
-class Command(Member):
+class Command(SignedMember):
     """``Command("gotoPosition", self.goto, self.reached, "Goto a position.", arg_docs={"p": "..."})``.
 
     Added to a component's ``commands()``, it runs in that component's engine.  Calling the
@@ -365,18 +364,6 @@ class Command(Member):
         self._send_checked = checked_caller(
             self._label, sig.parameters, self._dispatch_args, self.signature_text()
         )
-
-    @property
-    def type_name(self) -> str:
-        return self.signature.return_name
-
-    @property
-    def arguments(self) -> tuple[Argument, ...]:
-        return self._arguments
-
-    @property
-    def return_type(self) -> str:
-        return self.signature.return_name
 
     def signature_text(self) -> str:
         return signature_text(self.name, self.signature, self._arguments)

@@ -109,6 +109,27 @@ class Member:
         """Called by the registry the member is added to; members needing their component override it."""
 
 
+class SignedMember(Member):
+    """A member called with arguments (methods, commands): it describes itself by its signature."""
+
+    __slots__ = ()
+
+    signature: Signature
+    _arguments: tuple[Argument, ...]
+
+    @property
+    def type_name(self) -> str:
+        return self.signature.return_name
+
+    @property
+    def arguments(self) -> tuple[Argument, ...]:
+        return self._arguments
+
+    @property
+    def return_type(self) -> str:
+        return self.signature.return_name
+
+
 class TypedMember(Member):
     """A member holding values of one type (attributes, ports): the type and its fast-path check."""
 

@@ -25,8 +25,8 @@ from deployer.interface.members import (
     VOID,
     Argument,
     Label,
-    Member,
     Signature,
+    SignedMember,
     checked_caller,
     convert_arguments,
     read_signature,
@@ -42,7 +42,7 @@ def signature_text(name: str, signature: Signature, arguments: Sequence[Argument
     return signature_line(signature.return_name, name, args)
 
 
-class Method(functools.partial[Any], Member):
+class Method(functools.partial[Any], SignedMember):
     """``Method("changeP", self.change_parameter, "Change a parameter.", arg_docs={"f": "New value"})``.
 
     ``fn`` is called as given (pass a bound method).  Its annotations give the argument and
@@ -94,18 +94,6 @@ class Method(functools.partial[Any], Member):
 
     def __init__(self, *args: object, **kwargs: object) -> None:  # everything is done in __new__
         pass
-
-    @property
-    def type_name(self) -> str:
-        return self.signature.return_name
-
-    @property
-    def arguments(self) -> tuple[Argument, ...]:
-        return self._arguments
-
-    @property
-    def return_type(self) -> str:
-        return self.signature.return_name
 
     def invoke(self, args: Sequence[object] = ()) -> Any:
         """Call with converted arguments: the path scripts, the console and proxies take."""

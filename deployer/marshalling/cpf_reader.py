@@ -102,11 +102,31 @@ class _TreeReader:
             elif tag == "struct" or tag == "sequence":
                 found.append(self.struct(child, tag))
             elif tag == "description":
-                description = child.text or ""
+                description = self.text(child)
             elif isinstance(tag, str):
                 self.warn(child, where)
         bag.extend(found)
         return description
+
+    def text(self, element: etree._Element) -> str:
+        """The element's text; an entity the file never defines is an error, not a silent cut.
+
+        With a DOCTYPE (every CPF file has one) and no DTD loaded, lxml keeps an unknown
+        ``&name;`` as a node and ``.text`` stops before it: ``a&unknown;b`` would read as ``a``.
+        """
+        if len(element):
+            from lxml import etree
+
+            for child in element:
+                if isinstance(child, etree._Entity):
+                    raise ConfigError(
+                        f"XML entity {child.text} in <{element.tag}> is not expanded; "
+                        "a CPF file may use only the XML built-in entities",
+                        location=SourceLocation(self.path, _line(element)),
+                        hint="write &amp; for a literal '&'; CPF files know only &amp; &lt; &gt; "
+                        "&quot; &apos; and &#NN; character references",
+                    )
+        return element.text or ""
 
     def simple(self, element: etree._Element) -> Property[Any]:
         name = element.get("name") or ""
@@ -115,9 +135,9 @@ class _TreeReader:
         for sub in element:
             tag = sub.tag
             if tag == "value":
-                text = sub.text or ""
+                text = self.text(sub)
             elif tag == "description":
-                description = sub.text or ""
+                description = self.text(sub)
             elif isinstance(tag, str):
                 self.warn(sub, f"simple {name!r}")
         return simple_property(self.path, name, element.get("type"), text, description, _line(element))

@@ -3,10 +3,11 @@
 lxml builds a tree and then each element costs a Python object; for a file of 10,000 doubles
 that walk takes longer than the parse.  This scanner splits the canonical layout into elements
 with one ``findall`` of one regular expression instead, and only builds the properties in Python.
-It accepts only a strict subset of XML it can check itself (fixed attribute order, no entities,
-no CDATA, no ``\\r``, no unknown tags, nothing between the elements but white space and comments)
-and gives up, returning None, on anything else *and on every error*: the lxml reader then reads
-the file again and is the one that decides what the file means and how a problem is reported.
+It accepts only a strict subset of XML it can check itself (fixed attribute order, no entities
+but the five predefined ones and character references, no CDATA, no ``\\r``, no unknown tags,
+nothing between the elements but white space and comments) and gives up, returning None, on
+anything else *and on every error*: the lxml reader then reads the file again and is the one
+that decides what the file means and how a problem is reported.
 So the scanner may only ever be faster, never different; tests compare the two on every file
 they read.
 """
@@ -25,8 +26,8 @@ from deployer.marshalling.reading import SIMPLE_TYPES, simple_property
 
 _INVALID = "\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff"
 # (``*+`` and ``++`` below are possessive repeats: the engine keeps no backtracking state)
-_ATTR = f'[^"<&\t\n\r{_INVALID}]'
-_TEXT = f"[^<&\r{_INVALID}]*+"
+_ATTR = f'[^"<\t\n\r{_INVALID}]'
+_TEXT = f"[^<\r{_INVALID}]*+"
 _COMMENT = f"<!--(?:[^-\r{_INVALID}]|-(?!-))*+-->"
 
 _HEAD = re.compile(
@@ -64,10 +65,41 @@ _TOKEN = _token("[ \t\n]*+")
 _LINE = _token("[ \t]*+\n[ \t]*+")
 _END = "</properties>"
 _TAIL = re.compile(f"(?:[ \t\n]+|{_COMMENT})*")
+# What may follow ``&``: a predefined entity, or a character reference of at most 7 significant
+# digits (more is out of range for certain, and int() refuses very long digit strings).  Anything
+# else, a bare ``&`` included, matches the last alternative and sends the file to lxml.
+_REFERENCE = re.compile("&(?:(amp|lt|gt|quot|apos)|#0*+([0-9]{1,7})|#x0*+([0-9a-fA-F]{1,6}));|&")
+_PREDEFINED = {"amp": "&", "lt": "<", "gt": ">", "quot": '"', "apos": "'"}
+# A reference may stand for any character XML allows, a tab or line break included, but no other
+_UNREFERABLE = re.compile(f"[{_INVALID}\ud800-\udfff]")
 
 
 class _NotCanonicalError(Exception):
     """Not the canonical layout, or not valid: let the lxml reader have it."""
+
+
+def _character(match: re.Match[str]) -> str:
+    name, decimal, hexadecimal = match.groups()
+    if name:
+        return _PREDEFINED[name]
+    if decimal:
+        code = int(decimal)
+    elif hexadecimal:
+        code = int(hexadecimal, 16)
+    else:
+        raise _NotCanonicalError  # not a reference lxml would resolve: let it tell what is wrong
+    if code > 0x10FFFF or _UNREFERABLE.match(character := chr(code)):
+        raise _NotCanonicalError
+    return character
+
+
+def _decode(text: str) -> str:
+    return _REFERENCE.sub(_character, text) if "&" in text else text
+
+
+def _decoded(token: tuple[str, ...]) -> tuple[str, ...]:
+    """The token with the references in its names, types and texts resolved, as lxml resolves them."""
+    return (token[0], *map(_decode, token[1:])) if "&" in token[0] else token
 
 
 class _Level:
@@ -107,6 +139,11 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
     end = text.rfind(_END)
     if end < 0 or _TAIL.fullmatch(text, end + len(_END)) is None:
         raise _NotCanonicalError  # only comments may follow </properties>
+    # ``]]>`` may not appear in text (``]]&gt;`` may), and is rare enough in comments and
+    # attributes that one search of the raw file beats one per text; the search for ``]`` first
+    # is there because only one-character searches are memchr() fast.
+    if text.find("]", pos, end) >= 0 and text.find("]]>", pos, end) >= 0:
+        raise _NotCanonicalError
     line = 1 + text.count("\n", 0, pos)
     tokens = _LINE.findall(text, pos, end)
     starts: Iterable[int]
@@ -119,6 +156,10 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
             raise _NotCanonicalError  # something between the tokens is not one of them
         # the line each token starts on, counted without a Python-level step per token
         starts = accumulate(map(methodcaller("count", "\n"), map(itemgetter(0), tokens)), initial=line)
+    # Files with no ``&`` at all, nearly all of them, pay one search for their references.
+    referenced = "&" in text
+    if referenced:
+        tokens = list(map(_decoded, tokens))
     levels = [_Level("", "PropertyBag", line)]
     top = levels[0]
     items = top.items
@@ -126,12 +167,10 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
     new = object.__new__
     double = SIMPLE_TYPES["double"]
     to_double = double.convert
-    ascii_file = text.isascii()
+    ascii_file = not referenced and text.isascii()  # a reference may stand for any character
     for token, here in zip(tokens, starts, strict=False):  # starts has one more: the end
         _, name, type_string, description, value, struct_name, struct_type, opening, inner, close = token
         if type_string:
-            if description and "]]>" in description:
-                raise _NotCanonicalError
             if type_string == "double" and "_" not in value and (ascii_file or value.isascii()):
                 # Most large files are mostly doubles: they are read here, built as
                 # Property.trusted builds them (inlined: this loop is the reader's hot path);
@@ -150,8 +189,6 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
                     prop._source = (path, here)
                     add(prop)
                     continue
-            if "]]>" in value:
-                raise _NotCanonicalError
             add(simple_property(path, name, type_string, value, description, here))
         elif struct_type:
             top = _Level(struct_name, struct_type, here)
@@ -167,8 +204,6 @@ def _scan(text: str, pos: int, path: str) -> PropertyBag:
             bag.extend(done.items)
             add(Property.trusted(done.name, bag, BAG_TYPE, done.description, SourceLocation(path, done.line)))
         elif opening:
-            if "]]>" in inner:
-                raise _NotCanonicalError
             top.description = inner
         # else a comment
     if len(levels) != 1:

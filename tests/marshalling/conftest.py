@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from deployer.interface.properties import PropertyBag
-from deployer.marshalling.cpf_reader import read_cpf_bytes
+from deployer.marshalling.cpf_reader import parse_xml, read_root
 from deployer.marshalling.reading import Problems
 
 REFERENCE = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "orocos"
@@ -26,8 +26,8 @@ def reference() -> Path:
 
 
 def read_with_lxml(data: bytes, path: str = "<string>") -> PropertyBag:
-    """Always the lxml tree reader (passing a Problems object bypasses the fast scanner)."""
-    return read_cpf_bytes(data, path, Problems())
+    """Always the lxml tree reader, never the fast scanner: the reference the scanner must match."""
+    return read_root(parse_xml(data, path), path, Problems())
 
 
 def tree(bag: PropertyBag) -> list[Any]:

@@ -9,6 +9,7 @@ from typing import Any
 import pytest
 
 from deployer.errors import ConfigError
+from deployer.interface.properties import Property, PropertyBag
 from deployer.marshalling import read_cpf, read_cpf_string
 from deployer.marshalling.cpf_scanner import scan_bytes
 from deployer.marshalling.cpf_writer import cpf_to_string
@@ -26,12 +27,32 @@ def simple(type_string: str, value: str, name: str = "p") -> str:
     return f'<simple name="{name}" type="{type_string}"><value>{value}</value></simple>'
 
 
-def read_both(text: str) -> list[Any]:
-    """Read with the fast scanner and with lxml; they must agree on everything."""
+def read_both(text: str, *, fast_path: bool | None = None) -> list[Any]:
+    """Read with the fast scanner and with lxml; they must agree on everything.
+
+    ``fast_path`` says, when given, whether the scanner must read the text itself.
+    """
+    if fast_path is not None:
+        assert (scan_bytes(text.encode(), "t.cpf") is not None) == fast_path
     fast = read_cpf_string(text, "t.cpf")
     slow = read_with_lxml(text.encode(), "t.cpf")
     assert tree(fast) == tree(slow)
     return tree(fast)
+
+
+UNKNOWN_ENTITY = (
+    "t.cpf:4: XML entity &unknown; in <value> is not expanded; "
+    "a CPF file may use only the XML built-in entities"
+)
+
+
+def error_both(text: str) -> str:
+    """The first line of the error both readers give; the scanner must leave the text to lxml."""
+    assert scan_bytes(text.encode(), "t.cpf") is None
+    with pytest.raises(ConfigError) as slow:
+        read_with_lxml(text.encode(), "t.cpf")
+    assert first_line(text) == slow.value.first_line()
+    return slow.value.first_line()
 
 
 @pytest.mark.parametrize(
@@ -142,7 +163,6 @@ def test_layouts_the_fast_path_leaves_to_lxml_read_the_same() -> None:
     variants = [
         cpf('<simple type="double" name="p"><value>1</value></simple>'),  # attribute order
         cpf('<simple name="p" type="double"><value>1</value><description>d</description></simple>'),
-        cpf('<simple name="p" type="string"><value>a &amp; b &#x41;</value></simple>'),
         cpf('<simple name="p" type="string"><value><![CDATA[<x>]]></value></simple>'),
         cpf("<simple name='p' type='long'><value>3</value></simple>"),
         cpf('<simple name="p" type="string"><value/></simple>'),
@@ -153,6 +173,105 @@ def test_layouts_the_fast_path_leaves_to_lxml_read_the_same() -> None:
     ]
     for text in variants:
         read_both(text)
+
+
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("a &amp; b", "a & b"),
+        ("&lt;x&gt; &quot;q&quot; &apos;a&apos;", "<x> \"q\" 'a'"),
+        ("&#65;&#x42;&#x0043;&#0068;&#xe9;&#x1F600;", "ABCD\xe9\U0001f600"),
+        ("tab&#9;lf&#10;cr&#13;", "tab\tlf\ncr\r"),  # references are not normalised away
+        ("&amp;amp; &amp;#38;", "&amp; &#38;"),  # resolved once, not twice
+        ("]]&gt;", "]]>"),
+        ("&#x3c;![CDATA[x]]&#x3e;", "<![CDATA[x]]>"),
+    ],
+)
+def test_references_in_values_read_the_same_on_the_fast_path(text: str, value: str) -> None:
+    ((_, _, got, _, _),) = read_both(cpf(simple("string", text)), fast_path=True)
+    assert got == value
+
+
+def test_references_in_names_descriptions_and_types_read_the_same_on_the_fast_path() -> None:
+    text = cpf(
+        '<struct name="a&amp;b" type="T&lt;1&gt;">',
+        "   <description>x &gt; 0 &amp;&amp; y &lt; 1</description>",
+        '   <simple name="&quot;q&quot;&#9;" type="doub&#108;e"><description>&apos;s&apos;</description>'
+        "<value>&#49;.5</value></simple>",
+        "</struct>",
+    )
+    ((name, _, bag_type, ((inner, type_name, value, doc, _),), description, _),) = read_both(
+        text, fast_path=True
+    )
+    assert (name, bag_type, description) == ("a&b", "T<1>", "x > 0 && y < 1")
+    assert (inner, type_name, value, doc) == ('"q"\t', "double", 1.5, "'s'")
+
+
+def test_a_reference_to_a_non_ascii_digit_is_no_number_either_way() -> None:
+    # float() would take U+0661 (ARABIC-INDIC DIGIT ONE); a CPF double is ASCII on either path
+    error_both(cpf(simple("double", "&#x661;")))
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        "&#X41;",  # the x of a hexadecimal reference is lower case
+        "&#0;",
+        "&#;",
+        "&#x;",
+        "&#xD800;",
+        "&#xFFFE;",
+        "&#x110000;",
+        "&#99999999999999999999;",
+        "&amp",
+        "a & b",
+        "]]>",
+    ],
+)
+def test_malformed_references_are_reported_by_lxml_with_line_and_column(value: str) -> None:
+    line = error_both(cpf(simple("string", value)))
+    assert line.startswith("t.cpf:4:") and line.split(":")[2].isdigit()
+    assert "malformed XML" in line
+
+
+def test_an_undefined_entity_is_left_to_lxml() -> None:
+    text = cpf(simple("string", "a&unknown;b"))
+    assert scan_bytes(text.encode(), "t.cpf") is None
+    # the DOCTYPE names an external DTD lxml does not load, so lxml alone would read "a"
+    assert error_both(text) == UNKNOWN_ENTITY
+    no_doctype = '<?xml version="1.0"?>\n<properties>\n  ' + simple("string", "&unknown;") + "\n" + TAIL
+    assert error_both(no_doctype).startswith("t.cpf:3:")
+    assert "Entity 'unknown' not defined" in error_both(no_doctype)
+
+
+def test_cdata_is_still_left_to_lxml() -> None:
+    read_both(
+        cpf('<simple name="p" type="string"><value><![CDATA[a & <b>]]></value></simple>'), fast_path=False
+    )
+
+
+def test_what_our_writer_escapes_takes_the_fast_path() -> None:
+    awkward = "a & b < c > d \"e\" 'f' ]]> &amp; &#65;\t\r\n"
+    bag = PropertyBag()
+    bag.add(Property(awkward, awkward, awkward))
+    inner = PropertyBag(awkward)
+    inner.add(Property("c", "x", awkward))
+    bag.add(Property(awkward, inner, awkward))
+    text = cpf_to_string(bag)
+    assert "&amp;" in text and "&lt;" in text and "&gt;" in text
+    fast = scan_bytes(text.encode(), "t.cpf")
+    assert fast is not None
+    assert tree(fast) == tree(read_with_lxml(text.encode(), "t.cpf"))
+    prop = fast.find(awkward)
+    assert prop is not None and (prop.value, prop.description) == (awkward, awkward)
+
+
+def test_the_shipped_plant_configuration_takes_the_fast_path() -> None:
+    data = (Path(__file__).resolve().parents[2] / "configs" / "plant.cpf").read_bytes()
+    assert b"&gt;" in data
+    fast = scan_bytes(data, "plant.cpf")
+    assert fast is not None
+    assert tree(fast) == tree(read_with_lxml(data, "plant.cpf"))
 
 
 def test_unknown_tags_are_skipped_with_a_warning(caplog: pytest.LogCaptureFixture) -> None:
@@ -204,6 +323,11 @@ class TestErrors:
         assert scan_bytes(text.encode(), "t.cpf") is None  # only the full reader reports it
         expected = "t.cpf:4: property 'p' has unknown type ''; expected one of boolean"
         assert first_line(text).startswith(expected)
+
+    def test_an_undefined_entity_is_an_error_not_a_truncated_value(self) -> None:
+        text = cpf('<simple name="p" type="string"><value>a&unknown;b</value></simple>')
+        assert "<!DOCTYPE" in text  # with a DOCTYPE, lxml alone would read the value as "a"
+        assert first_line(text) == UNKNOWN_ENTITY
 
     def test_missing_type(self) -> None:
         assert first_line(cpf('<simple name="p"><value>1</value></simple>')).startswith(
@@ -267,4 +391,5 @@ class TestErrors:
             '<?xml version="1.0"?>\n<!DOCTYPE properties [<!ENTITY x SYSTEM "/etc/passwd">]>\n'
             '<properties><simple name="p" type="string"><value>&x;</value></simple></properties>\n'
         )
-        assert "root:" not in read_cpf_string(text).find("p").value  # type: ignore[union-attr]
+        with pytest.raises(ConfigError, match=r"XML entity &x; in <value> is not expanded"):
+            read_cpf_string(text)  # never read from /etc/passwd: refused, not expanded

@@ -5,11 +5,12 @@ from __future__ import annotations
 import click
 
 from deployer.cli.deploy import check_files
-from deployer.cli.options import common_options, settings_of
+from deployer.cli.options import common_options, dialect_option, settings_of
 
 
 @click.command("check")
 @common_options
+@dialect_option
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.pass_context
 def check_command(ctx: click.Context, files: tuple[str, ...]) -> None:

@@ -45,9 +45,11 @@ class _AlreadyPrinted(logging.Filter):
 
 def make_deployer(settings: Settings) -> DeploymentComponent:
     from deployer.deployment.deployment_component import DeploymentComponent
+    from deployer.deployment.dialects import DEFAULT_DIALECT, dialect_named
     from deployer.deployment.plugins import ComponentRegistry
 
-    deployer = DeploymentComponent(settings.deployer_name, registry=ComponentRegistry())
+    dialect = DEFAULT_DIALECT if settings.dialect is None else dialect_named(settings.dialect)
+    deployer = DeploymentComponent(settings.deployer_name, registry=ComponentRegistry(), dialect=dialect)
     quiet = _AlreadyPrinted(deployer)
     for handler in logging.getLogger(ROOT).handlers:
         if not isinstance(handler, logging.FileHandler):

@@ -21,7 +21,7 @@ import click
 from deployer import __version__
 from deployer.cli.deploy import check_files, run_files
 from deployer.cli.files import deployment_files, is_startable_name
-from deployer.cli.options import common_options, serving_options, settings_of
+from deployer.cli.options import common_options, dialect_option, serving_options, settings_of
 from deployer.core.logger import get_logger
 from deployer.errors import ConfigError
 
@@ -62,6 +62,7 @@ def ocl_command(command_class: type[click.Command]) -> click.Command:
         context_settings={"help_option_names": ["-h", "--help"]},
     )
     @common_options
+    @dialect_option
     @click.option(
         "-s",
         "--start",

@@ -4,13 +4,16 @@ The same options are accepted before the command name (``deployer -l debug run x
 it (``deployer run -l debug x.xml``): each option is declared once here and applied to the group
 and to every command, writing into one :class:`Settings` found on the click context.  A value
 given after the command wins over one given before it.
+
+Nothing here imports the deployment or service layers at module level: ``deployer --help`` and
+``deployer props`` load this module and should not pay for what only ``run`` and ``check`` use.
 """
 
 from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -19,7 +22,6 @@ import click
 
 from deployer.cli.console import quiet_tracebacks
 from deployer.core.logger import LogLevel, parse_level, setup_logging
-from deployer.service.journald import JournaldPriorityHandler, stderr_is_journal
 
 DEFAULT_DEPLOYER_NAME = "Deployer"
 DEFAULT_SHUTDOWN_TIMEOUT = 10.0
@@ -33,6 +35,8 @@ class Settings:
     deployer_name: str = DEFAULT_DEPLOYER_NAME
     site_file: str | None = None
     journald: bool | None = None
+    #: ``--dialect``: the name of a :mod:`deployer.deployment.dialects` dialect, None for the default
+    dialect: str | None = None
     #: OCL command lines: what followed ``--`` (ORB options and the like), kept only to be logged
     passthrough: list[str] = field(default_factory=list)
 
@@ -44,9 +48,13 @@ class Settings:
         return str(default.name) if default.is_file() else None
 
     def use_journald(self) -> bool:
+        from deployer.service.journald import stderr_is_journal
+
         return stderr_is_journal() if self.journald is None else self.journald
 
     def setup_logging(self, *, file_logging: bool = True) -> None:
+        from deployer.service.journald import JournaldPriorityHandler
+
         journald = self.use_journald()
         handler = JournaldPriorityHandler(sys.stderr) if journald else None
         setup_logging(
@@ -158,3 +166,58 @@ def serving_options(*, duration_help: str, shutdown_timeout_help: str) -> Callab
         return duration(shutdown_timeout(func))
 
     return apply
+
+
+class LazyChoice(click.Choice[str]):
+    """A :class:`click.Choice` whose names are asked for only when a value or ``--help`` needs them.
+
+    The dialect names live in the deployment layer, whose import is most of a deployment's
+    start-up; reading them while the CLI is being built would make every command pay for it.
+    """
+
+    def __init__(self, names: Callable[[], Iterable[str]]) -> None:
+        self._names = names
+        self._choices: tuple[str, ...] | None = None
+        super().__init__((), case_sensitive=True)
+
+    @property  # type: ignore[override]
+    def choices(self) -> tuple[str, ...]:
+        if self._choices is None:
+            self._choices = tuple(self._names())
+        return self._choices
+
+    @choices.setter
+    def choices(self, value: Iterable[str]) -> None:
+        """``Choice.__init__`` assigns the (empty) names; they are read lazily instead."""
+
+
+def _dialect_names() -> Iterable[str]:
+    from deployer.deployment.dialects import DIALECTS
+
+    return DIALECTS
+
+
+class _ListingChoicesOption(click.Option):
+    """Names its choices at the end of its help text, so the metavar can stay a short ``NAME``."""
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        record = super().get_help_record(ctx)
+        if record is None or not isinstance(self.type, click.Choice):
+            return record
+        names = ", ".join(str(choice) for choice in self.type.choices)
+        return record[0], f"{record[1]}  [one of: {names}]"
+
+
+def dialect_option(func: F) -> F:
+    """``--dialect NAME``, for the commands that read deployment files (``run``, ``check``)."""
+    return click.option(
+        "--dialect",
+        cls=_ListingChoicesOption,
+        metavar="NAME",
+        type=LazyChoice(_dialect_names),
+        callback=_store("dialect"),
+        expose_value=False,
+        help="Accept the deployment-file elements of this dialect only: ocl-* is exactly what that "
+        "OCL version accepts; the default, rtt-deployer, is every OCL element plus Supervision. "
+        "An element the dialect does not know is an error naming the valid ones.",
+    )(func)

@@ -8,15 +8,15 @@ same mounted under ``deployer`` or run on its own.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from deployer.cli.report import print_errors
 from deployer.errors import ConfigError
-from deployer.interface.properties import Property, PropertyBag
-from deployer.marshalling.files import file_format, read_property_file, write_property_file
-from deployer.marshalling.validate import validate_file
+
+if TYPE_CHECKING:  # the marshalling layer is imported by the command that runs, not by `deployer`
+    from deployer.interface.properties import Property, PropertyBag
 
 EXIT_PROBLEM = 1
 
@@ -41,6 +41,8 @@ def _entries(count: int) -> str:
 
 
 def _tree(bag: PropertyBag, indent: str, out: list[str]) -> None:
+    from deployer.interface.properties import PropertyBag
+
     for prop in bag:
         name = prop.name or "(unnamed)"
         note = f"  # {prop.description}" if prop.description else ""
@@ -62,6 +64,8 @@ def props_group() -> None:
 def show_command(file: str) -> None:
     """Print FILE as a tree: type, name, value and description of every entry."""
 
+    from deployer.marshalling.files import file_format, read_property_file
+
     def show() -> None:
         bag = read_property_file(file)
         lines = [f"{file} ({file_format(file)}, {_entries(len(bag))})"]
@@ -75,6 +79,8 @@ def show_command(file: str) -> None:
 @click.argument("file", type=click.Path(dir_okay=False))
 def validate_command(file: str) -> None:
     """Check FILE; print every problem as file:line:col: message, exit 1 if there is any."""
+    from deployer.marshalling.validate import validate_file
+
     problems = validate_file(file)
     print_errors(problems)
     if problems:
@@ -87,6 +93,8 @@ def validate_command(file: str) -> None:
 @click.argument("target", metavar="OUT", type=click.Path(dir_okay=False))
 def convert_command(source: str, target: str) -> None:
     """Convert IN to OUT, CPF <-> YAML as the extensions say; OUT is replaced atomically."""
+
+    from deployer.marshalling.files import file_format, read_property_file, write_property_file
 
     def convert() -> None:
         write_property_file(read_property_file(source), target)

@@ -11,8 +11,6 @@ from __future__ import annotations
 import logging
 import os
 import sys
-import tempfile
-import traceback
 from collections.abc import Iterable
 
 import click
@@ -56,6 +54,9 @@ def record_bug(exc: BaseException) -> str:
             return os.path.abspath(handler.baseFilename)
         except Exception:
             pass
+    import tempfile  # only for a bug, when no log file is open
+    import traceback
+
     text = "".join(traceback.format_exception(exc))
     fd, path = tempfile.mkstemp(prefix="deployer-crash-", suffix=".log")
     with os.fdopen(fd, "w", encoding="utf-8") as out:

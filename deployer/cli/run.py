@@ -5,11 +5,12 @@ from __future__ import annotations
 import click
 
 from deployer.cli.deploy import run_files
-from deployer.cli.options import common_options, serving_options, settings_of
+from deployer.cli.options import common_options, dialect_option, serving_options, settings_of
 
 
 @click.command("run")
 @common_options
+@dialect_option
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @serving_options(
     duration_help="Shut down by itself after this many seconds (exit 0). Default: run until SIGINT/SIGTERM.",

@@ -8,7 +8,6 @@ unless ``--all`` asks for them.
 
 from __future__ import annotations
 
-import inspect
 import os
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -83,6 +82,8 @@ def _current_value(info: MemberInfo, component: TaskContext) -> str | None:
 def describe_type(
     name: str, aliases: Sequence[str], cls: type, registry: ComponentRegistry, *, show_all: bool
 ) -> list[str]:
+    import inspect  # only `types` needs it, and it is one of the slower stdlib imports
+
     also = f"  (also {', '.join(aliases)})" if aliases else ""
     lines = [f"{name}{also}  [{cls.__module__}.{cls.__qualname__}]"]
     doc = inspect.cleandoc(cls.__doc__) if "__doc__" in vars(cls) and cls.__doc__ else ""
